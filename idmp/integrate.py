@@ -1,4 +1,4 @@
-"""Exact integration of the DMP's transformation system for a known forcing input.
+r"""Exact integration of the DMP's transformation system for a known forcing input.
 
 Because the phase is known in closed form (eq. 3), the forcing term can be evaluated at every
 sample before integration. What remains of eq. (1) is a linear time-invariant system per
@@ -78,7 +78,7 @@ def _initial_conditions(den: np.ndarray, y_past: np.ndarray) -> np.ndarray:
 
 
 def integrate_uniform(dt: float, u: np.ndarray, x0: np.ndarray, v0: np.ndarray, tau: float, K: float, D: float) -> tuple[np.ndarray, np.ndarray]:
-    """Integrate the transformation system on a uniform grid with exact first-order hold.
+    r"""Integrate the transformation system on a uniform grid with exact first-order hold.
 
     Parameters
     ----------
