@@ -44,23 +44,133 @@ def _random_configs(n, seed=0):
 
 def test_urdf_loads_with_published_link_lengths(client):
     arm = Arm(client)
-    names = [p.getJointInfo(arm.body, j, physicsClientId=client)[1].decode() for j in range(5)]
-    assert names == ["waist", "shoulder", "elbow", "pen_mount", "pen_tip_joint"]
-    # PHANToM Omni/Desktop class, Jarillo-Silva et al. 2009: L1 = L2 = 0.135 m
-    assert_allclose([GEOM.l1, GEOM.l2], [0.135, 0.135])
+    names = [p.getJointInfo(arm.body, j, physicsClientId=client)[1].decode() for j in range(7)]
+    assert names == ["waist", "shoulder", "elbow", "pen_mount", "pen_tip_joint", "crank_joint",
+                     "link_c_joint"]
+    # PHANToM Premium 1.5, Cavusoglu & Feygin 2001: l1 = 0.215 m, l2 = 0.170 m
+    assert_allclose([GEOM.l1, GEOM.l2], [0.215, 0.170])
     q = np.zeros(3)
     arm.reset(q, q)
     assert_allclose(arm.tip_position(), [GEOM.l1 + GEOM.l2, 0.0, GEOM.h - GEOM.lp], atol=1e-6)
 
+
+# Cavusoglu & Feygin 2001, the PHANToM 1.5's parameters (SI), with the two long-axis moments raised
+# to the triangle inequality as phantom.urdf documents (be: 0.591e-4 -> 1.04e-4, df: 0.629e-4 -> 0.87e-4)
+CAVUSOGLU = dict(
+    ma=0.0202, Iaxx=0.4864e-4, Iayy=0.001843e-4, Iazz=0.4864e-4,
+    mc=0.0249, Icxx=0.959e-4, Icyy=0.959e-4, Iczz=0.0051e-4,
+    mbe=0.2359, Ibexx=11.09e-4, Ibeyy=10.06e-4, Ibezz=1.04e-4,
+    mdf=0.1906, Idfxx=7.11e-4, Idfyy=0.87e-4, Idfzz=6.246e-4,
+    Ibaseyy=11.87e-4, l1=0.215, l2=0.170, l3=0.0325, l5=-0.0368, l6=0.0527,
+)
+
+
+def _cavusoglu_M_G(theta, g=9.81):
+    """The published closed-form inertia matrix and gravity vector in the paper's angles."""
+    k = CAVUSOGLU
+    _, t2, t3 = theta
+    l1, l2, l3, ma, mc = k["l1"], k["l2"], k["l3"], k["ma"], k["mc"]
+    M = np.zeros((3, 3))
+    M[0, 0] = (0.125 * (4 * k["Iayy"] + 4 * k["Iazz"] + 8 * k["Ibaseyy"] + 4 * k["Ibeyy"] + 4 * k["Ibezz"]
+                        + 4 * k["Icyy"] + 4 * k["Iczz"] + 4 * k["Idfyy"] + 4 * k["Idfzz"] + 4 * l1**2 * ma
+                        + l2**2 * ma + l1**2 * mc + 4 * l3**2 * mc)
+               + 0.125 * (4 * k["Ibeyy"] - 4 * k["Ibezz"] + 4 * k["Icyy"] - 4 * k["Iczz"]
+                          + l1**2 * (4 * ma + mc)) * np.cos(2 * t2)
+               + 0.125 * (4 * k["Iayy"] - 4 * k["Iazz"] + 4 * k["Idfyy"] - 4 * k["Idfzz"] - l2**2 * ma
+                          - 4 * l3**2 * mc) * np.cos(2 * t3)
+               + l1 * (l2 * ma + l3 * mc) * np.cos(t2) * np.sin(t3))
+    M[1, 1] = 0.25 * (4 * (k["Ibexx"] + k["Icxx"] + l1**2 * ma) + l1**2 * mc)
+    M[1, 2] = M[2, 1] = -0.5 * l1 * (l2 * ma + l3 * mc) * np.sin(t2 - t3)
+    M[2, 2] = 0.25 * (4 * k["Iaxx"] + 4 * k["Idfxx"] + l2**2 * ma + 4 * l3**2 * mc)
+    G = np.array([0.0, 0.5 * g * (2 * l1 * ma + 2 * k["l5"] * k["mbe"] + l1 * mc) * np.cos(t2),
+                  0.5 * g * (l2 * ma + 2 * l3 * mc - 2 * k["l6"] * k["mdf"]) * np.sin(t3)])
+    return M, G
+
+
+def test_rigid_body_model_is_the_published_phantom_model(tmp_path):
+    """pybullet's folded M(q), G(q) of phantom.urdf (pen removed) equal Cavusoglu & Feygin's closed form."""
+    import xml.etree.ElementTree as ET
+
+    from pipeline.sim.kinematics import URDF_PATH
+
+    tree = ET.parse(URDF_PATH)
+    for link in tree.getroot().iter("link"):
+        if link.get("name") in ("pen", "pen_tip"):  # the retrofitted pen is not in the published model
+            link.find("inertial/mass").set("value", "1e-12")
+            for key in ("ixx", "iyy", "izz"):
+                link.find("inertial/inertia").set(key, "1e-15")
+    bare = tmp_path / "bare.urdf"
+    tree.write(bare)
+    model = RigidBodyModel(bare)
+    # the paper's absolute angles: theta2 = shoulder, theta3 = shoulder + elbow + pi/2
+    T = np.array([[1.0, 0, 0], [0, 1, 0], [0, 1, 1]])
+    try:
+        for q in _random_configs(30, seed=4):
+            M, G = _cavusoglu_M_G(T @ q + [0, 0, np.pi / 2])
+            assert_allclose(model.mass_matrix(q), T.T @ M @ T, rtol=0, atol=1e-10)
+            assert_allclose(model.gravity(q), T.T @ G, rtol=0, atol=1e-9)
+    finally:
+        model.close()
+
+
+def test_a_urdf_without_the_loop_constraint_is_refused(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    from pipeline.sim.kinematics import URDF_PATH
+
+    tree = ET.parse(URDF_PATH)
+    crank = next(j for j in tree.getroot().iter("joint") if j.get("name") == "crank_joint")
+    crank.remove(crank.find("mimic"))
+    broken = tmp_path / "no_mimic.urdf"
+    tree.write(broken)
+    client = p.connect(p.DIRECT)
+    try:
+        with pytest.raises(ValueError, match=r"no_mimic.urdf: movable joint 'crank_joint' is neither actuated"):
+            Arm(client, broken)
+    finally:
+        p.disconnect(client)
+
+
+def test_gear_constraints_close_the_parallelogram():
+    """Under torque, the passive joints follow the loop and the arm accelerates as the folded model says."""
+    client = p.connect(p.DIRECT)  # a world of its own: nothing else to touch the arm
+    arm = Arm(client)
+    model = RigidBodyModel()
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    p.setTimeStep(1e-3, physicsClientId=client)
+    p.setPhysicsEngineParameter(numSolverIterations=10, physicsClientId=client)
+    try:
+        # without the URDF's joint friction and damping, which the folded model does not contain
+        for j in arm.structure.tree:
+            p.changeDynamics(arm.body, j, jointDamping=0.0, physicsClientId=client)
+        q, qd = np.array([0.3, 0.4, -1.5]), np.array([0.5, -0.3, 0.8])
+        arm.reset(q, qd)
+        tau = np.array([0.002, 0.005, -0.002])
+        errors = []
+        for _ in range(200):
+            q, qd = arm.state()
+            predicted = np.linalg.solve(model.mass_matrix(q), tau - model.inverse_dynamics(q, qd, np.zeros(3)))
+            arm.apply(tau)
+            p.stepSimulation(physicsClientId=client)
+            errors.append(np.abs((arm.state()[1] - qd) / 1e-3 - predicted).max() / np.abs(predicted).max())
+        states = p.getJointStates(arm.body, list(arm.structure.tree), physicsClientId=client)
+        q_tree = np.array([s[0] for s in states])
+        assert_allclose(q_tree, arm.structure.S @ arm.state()[0], atol=1e-4)
+        assert abs(q_tree[2] + 1.5) > 0.1  # the elbow did move
+        assert np.median(errors) < 1e-3
+    finally:
+        model.close()
+        p.disconnect(client)
 
 def test_forward_kinematics_and_jacobian_match_pybullet(client):
     arm = Arm(client)
     for q in _random_configs(20):
         arm.reset(q, np.zeros(3))
         assert_allclose(forward(q, GEOM), arm.tip_position(), atol=1e-6)
-        lin, _ = p.calculateJacobian(arm.body, arm.tip_link, [0, 0, 0], q.tolist(), [0.0] * 3, [0.0] * 3,
-                                     physicsClientId=client)
-        assert_allclose(jacobian(q, GEOM), np.array(lin), atol=1e-6)
+        zeros = [0.0] * len(arm.structure.tree)
+        lin, _ = p.calculateJacobian(arm.body, arm.tip_link, [0, 0, 0], arm.structure.tree_positions(q),
+                                     zeros, zeros, physicsClientId=client)
+        assert_allclose(jacobian(q, GEOM), np.array(lin) @ arm.structure.S, atol=1e-6)
 
 
 def test_inverse_kinematics_round_trip():
@@ -147,7 +257,8 @@ def test_too_tight_envelope_records_violation_and_ends_cleanly():
 
 def test_pen_on_the_writing_plane_feels_a_contact_force():
     t, x = letter_like(1.0)
-    r = execute(t, x, WritingPlane(), PDController(), progress=False)
+    # a controller that tracks the 0.5 mm press depth (PD, 1-2 mm off with the model error, hovers)
+    r = execute(t, x, WritingPlane(), IncrementalNNController(), progress=False)
     fz = r.contact_force[100:, 2]
     assert np.mean(fz > 0) > 0.9 and fz.max() < 5.0
     assert r.collisions == 0

@@ -1,4 +1,4 @@
-"""pybullet world: the PHANTOM Desktop-like arm, its scenes, and torque-controlled execution."""
+"""pybullet world: the PHANToM-like arm (Premium 1.5 parameters), its scenes, and torque-controlled execution."""
 
 from pipeline.sim.arm import Arm, RigidBodyModel, nominal_model, perturbed_urdf
 from pipeline.sim.execute import SimResult, execute

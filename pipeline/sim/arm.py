@@ -4,9 +4,10 @@ Two roles, kept apart on purpose:
 
 * :class:`Arm` is the *true* plant: the URDF loaded into the scene's DIRECT client, default velocity
   motors switched off (velocity control with zero force) so that the commanded torque is the only
-  actuation, stepped at the control rate.
+  actuation, the parallelogram's loop closed by gear constraints (:mod:`pipeline.sim.structure`),
+  stepped at the control rate.
 * :class:`RigidBodyModel` answers ``M(q)``, ``C(q, q')`` and ``G(q)`` for a URDF in a client of its own
-  (it never takes part in the physics).  :func:`nominal_model` builds the controllers' model from a
+  (it never takes part in the physics), folded onto the three actuated joints.  :func:`nominal_model` builds the controllers' model from a
   copy of the URDF whose masses, inertias and centres of mass are off by a relative error (20 % by
   default), written to a temporary file on the fly.
 
@@ -29,20 +30,28 @@ import numpy as np
 import pybullet as p
 
 from pipeline.sim.kinematics import URDF_PATH
+from pipeline.sim.structure import ArmStructure, read_structure
 
-JOINTS = (0, 1, 2)
-TIP_LINK = 4  # pen_tip; fixed links keep their own indices in pybullet
 GRAVITY = (0.0, 0.0, -9.81)
+LOOP_MAX_TORQUE = 100.0  # N m; far above what the drives deliver, so the loop never slips
+LOOP_ERP = 0.9  # fraction of the loop's drift corrected per step (0.2 leaves 4x the residual)
 
 
-def load_arm_urdf(client: int, urdf: str | Path = URDF_PATH) -> int:
-    """Load the arm as a fixed-base body with the URDF's own inertias; returns the body id."""
-    return p.loadURDF(
+def load_arm_urdf(client: int, urdf: str | Path = URDF_PATH) -> tuple[int, ArmStructure]:
+    """Load the arm as a fixed-base body with the URDF's own inertias; returns its id and structure.
+
+    pybullet's default link velocity damping (0.04) is switched off: it is a numerical device, not a
+    property of the arm, whose losses are the URDF's joint damping and friction.
+    """
+    body = p.loadURDF(
         str(urdf),
         useFixedBase=True,
         flags=p.URDF_USE_INERTIA_FROM_FILE,
         physicsClientId=client,
     )
+    for link in range(-1, p.getNumJoints(body, physicsClientId=client)):
+        p.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+    return body, read_structure(client, body, urdf)
 
 
 class Arm:
@@ -58,18 +67,29 @@ class Arm:
 
     def __init__(self, client: int, urdf: str | Path = URDF_PATH) -> None:
         self.client = client
-        self.body = load_arm_urdf(client, urdf)
-        self.joints = list(JOINTS)
-        self.tip_link = TIP_LINK
+        self.body, self.structure = load_arm_urdf(client, urdf)
+        self.joints = list(self.structure.actuated)
+        self.tip_link = self.structure.tip_link
+        tree = list(self.structure.tree)
         # pybullet's default velocity motors would otherwise hold every joint still.
         p.setJointMotorControlArray(
-            self.body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * 3, physicsClientId=client
+            self.body, tree, p.VELOCITY_CONTROL, forces=[0.0] * len(tree), physicsClientId=client
         )
+        for passive, leader, multiplier in self.structure.mimics:
+            # the gear row holds q_passive - multiplier q_leader at zero (velocity level, drift by erp)
+            cid = p.createConstraint(
+                self.body, leader, self.body, passive, p.JOINT_GEAR, [0, 1, 0], [0, 0, 0], [0, 0, 0],
+                physicsClientId=client,
+            )
+            p.changeConstraint(
+                cid, gearRatio=-multiplier, maxForce=LOOP_MAX_TORQUE, erp=LOOP_ERP, physicsClientId=client
+            )
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
-        """Put the arm at joint angles ``q`` with velocities ``qd``."""
-        for j, qj, vj in zip(self.joints, q, qd):
-            p.resetJointState(self.body, j, float(qj), float(vj), physicsClientId=self.client)
+        """Put the arm at joint angles ``q`` with velocities ``qd`` (the passive joints follow)."""
+        qs, vs = self.structure.tree_positions(q), self.structure.tree_velocities(qd)
+        for j, qj, vj in zip(self.structure.tree, qs, vs):
+            p.resetJointState(self.body, j, qj, vj, physicsClientId=self.client)
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles and velocities, one round trip (views into one array: built once, not twice)."""
@@ -95,15 +115,17 @@ class Arm:
 class RigidBodyModel:
     """``M(q)``, ``C(q, q')``, ``G(q)`` of a URDF, evaluated by pybullet in a private DIRECT client.
 
-    Satisfies the ``DynamicsModel`` protocol of :mod:`idmp.control.controllers`.
+    The loop's passive joints are folded in (:mod:`pipeline.sim.structure`): every term is of the
+    three actuated joints.  Satisfies the ``DynamicsModel`` protocol of
+    :mod:`idmp.control.controllers`.
     """
 
     def __init__(self, urdf: str | Path = URDF_PATH) -> None:
         self.client = p.connect(p.DIRECT)
         p.setGravity(*GRAVITY, physicsClientId=self.client)
-        self.body = load_arm_urdf(self.client, urdf)
+        self.body, self.structure = load_arm_urdf(self.client, urdf)
         self.urdf = Path(urdf)
-        self.n = len(JOINTS)
+        self.n = len(self.structure.actuated)
 
     def close(self) -> None:
         """Disconnect the private client."""
@@ -119,21 +141,21 @@ class RigidBodyModel:
 
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """``M(q) qdd + C(q, qd) qd + G(q)``, (3,)."""
-        return np.array(
-            p.calculateInverseDynamics(
-                self.body, list(map(float, q)), list(map(float, qd)), list(map(float, qdd)),
-                physicsClientId=self.client,
-            )
+        st = self.structure
+        tau = p.calculateInverseDynamics(
+            self.body, st.tree_positions(q), st.tree_velocities(qd), st.tree_velocities(qdd),
+            physicsClientId=self.client,
         )
+        return st.S.T @ np.array(tau)
 
     def _id(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         return self.inverse_dynamics(q, qd, np.zeros(self.n))
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Inertia matrix ``M(q)``, (3, 3)."""
-        return np.array(
-            p.calculateMassMatrix(self.body, list(map(float, q)), physicsClientId=self.client)
-        )
+        st = self.structure
+        M = np.array(p.calculateMassMatrix(self.body, st.tree_positions(q), physicsClientId=self.client))
+        return st.S.T @ M @ st.S
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Gravity torque ``G(q)``, (3,)."""
@@ -162,15 +184,13 @@ class RigidBodyModel:
         return M, C, G
 
 
-_PERTURBED_LINKS = ("turret", "upper_arm", "forearm", "pen", "pen_tip")
-
-
 def perturbed_urdf(
     rel_error: float = 0.2, seed: int = 0, src: str | Path = URDF_PATH, out_dir: str | None = None
 ) -> Path:
     """Write a copy of the URDF with masses, inertias and centres of mass off by ``rel_error``.
 
-    Every perturbed quantity is multiplied by ``1 + s rel_error`` with an independent random sign
+    Every moving link's mass, inertia tensor (one factor for the whole tensor, so it stays physical)
+    and centre of mass is multiplied by ``1 + s rel_error`` with an independent random sign
     ``s = +-1`` (seeded), so each one is wrong by exactly ``rel_error``.  Joint damping and friction
     are dropped: the nominal model does not know them either.
 
@@ -187,7 +207,7 @@ def perturbed_urdf(
     tree = ET.parse(src)
     for link in tree.getroot().iter("link"):
         inertial = link.find("inertial")
-        if link.get("name") not in _PERTURBED_LINKS or inertial is None:
+        if link.get("name") == "base" or inertial is None:  # the fixed base moves nothing
             continue
         mass = inertial.find("mass")
         mass.set("value", repr(float(mass.get("value")) * _factor()))

@@ -1,4 +1,4 @@
-"""Analytic kinematics of the PHANTOM Desktop-like arm (``phantom.urdf``).
+"""Analytic kinematics of the PHANToM-like arm (``phantom.urdf``).
 
 The arm is a waist rotation ``q1`` about the vertical axis followed by a planar shoulder/elbow pair
 ``(q2, q3)`` in the vertical plane that the waist turns.  The pen is fixed perpendicular to the forearm
@@ -12,7 +12,9 @@ The arm is a waist rotation ``q1`` about the vertical axis followed by a planar 
 
 i.e. a two-link planar arm whose second link has length ``L = hypot(l2, lp)`` and an angle offset
 ``beta = atan2(lp, l2)``.  That makes the inverse kinematics closed-form (elbow-up branch, the way a
-PHANTOM is held).  All numbers come from the URDF, so the kinematics cannot drift from the model that
+PHANTOM is held).  The parallelogram that drives the real elbow (the URDF's passive crank and link,
+see :mod:`pipeline.sim.structure`) changes the dynamics, not this geometry: the forearm hangs from
+the upper arm's end.  All numbers come from the URDF, so the kinematics cannot drift from the model that
 pybullet simulates; ``tests/test_sim.py`` checks both against each other.
 
 A desired joint trajectory follows from a Cartesian plan ``x(t)`` through the Jacobian:
