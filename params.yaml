@@ -125,7 +125,7 @@ sim:
   solver_iterations: 10
   placement:
     translation:
-    - 0.16
+    - 0.26
     - -0.06
     - 0.0
     yaw: 1.5707963267948966

@@ -250,7 +250,7 @@ class Goals(str, enum.Enum):
 class PlacementConfig:
     """Task -> world similarity transform (:class:`pipeline.sim.Placement`): metres, radians."""
 
-    translation: list[float] = field(default_factory=lambda: [0.16, -0.06, 0.0])
+    translation: list[float] = field(default_factory=lambda: [0.26, -0.06, 0.0])
     yaw: float = 1.5707963267948966
     scale: float = 1.0
 

@@ -17,7 +17,7 @@ stop_on_violation: false
 check_every: 10         # steps between divergence / collision / clearance checks
 solver_iterations: 10
 placement:              # task -> world: x_w = translation + scale Rz(yaw) x_task
-  translation: [0.16, -0.06, 0.0]
+  translation: [0.26, -0.06, 0.0]
   yaw: 1.5707963267948966
   scale: 1.0
 contact:

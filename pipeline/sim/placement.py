@@ -20,7 +20,7 @@ class Placement:
     Parameters
     ----------
     translation : (3,)
-        Task origin in the world (m). Default (0.16, -0.06, 0): in front of and beside the arm, on the
+        Task origin in the world (m). Default (0.26, -0.06, 0): in front of and beside the arm, on the
         table.
     yaw : float
         Rotation of the task frame about the vertical (rad). Default pi/2: the task's x axis (start to
@@ -31,7 +31,7 @@ class Placement:
         Uniform scale (1 = demonstrations in metres, as recorded). Default 1.
     """
 
-    translation: tuple[float, float, float] = (0.16, -0.06, 0.0)
+    translation: tuple[float, float, float] = (0.26, -0.06, 0.0)
     yaw: float = float(np.pi / 2)
     scale: float = 1.0
 
