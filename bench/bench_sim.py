@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 import pybullet as p
+from threadpoolctl import threadpool_limits
 
 from idmp.control import (
     AdaptiveNNController,
@@ -187,4 +188,7 @@ def sweep(model_error: float) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    # BLAS single-threaded, as the pipeline runs (conf `threads: 1`): idle OpenBLAS workers would
+    # otherwise spin on a second core for ~0.1 s after the plan's set-up, inside the timed loop
+    with threadpool_limits(limits=1, user_api="blas"):
+        main()
