@@ -131,6 +131,23 @@ def test_a_urdf_without_the_loop_constraint_is_refused(tmp_path):
         p.disconnect(client)
 
 
+def test_the_parallelogram_closes_on_the_forearm(client, tmp_path):
+    """link_c's far end lies on the forearm, l3 from the elbow, in every pose; the drawing shows it."""
+    from pipeline.figures import arm as arm_figure
+
+    arm = Arm(client)
+    for q in _random_configs(10, seed=5):
+        pts = arm.link_points(q)
+        elbow, pen = pts["forearm"][0], pts["pen"][0]
+        pin, com = pts["link_c"]
+        along = (pen - elbow) / np.linalg.norm(pen - elbow)
+        assert_allclose(2 * com - pin, elbow + 0.0325 * along, atol=1e-7)  # pybullet reports floats
+        assert_allclose(pts["pen_tip"][0], forward(q, GEOM), atol=1e-7)
+    out = tmp_path / "arm.png"
+    assert arm_figure.main([str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_gear_constraints_close_the_parallelogram():
     """Under torque, the passive joints follow the loop and the arm accelerates as the folded model says."""
     client = p.connect(p.DIRECT)  # a world of its own: nothing else to touch the arm

@@ -111,6 +111,18 @@ class Arm:
         )
         return np.array(ls[4])
 
+    def link_points(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """``{link name: (frame origin, centre of mass)}`` in the world frame at joint angles ``q``.
+
+        Puts the arm at ``q`` at rest (for drawings and checks of the geometry, not for the loop).
+        """
+        self.reset(q, np.zeros(len(self.joints)))
+        n = p.getNumJoints(self.body, physicsClientId=self.client)
+        states = p.getLinkStates(self.body, list(range(n)), computeForwardKinematics=True,
+                                 physicsClientId=self.client)
+        names = [p.getJointInfo(self.body, j, physicsClientId=self.client)[12].decode() for j in range(n)]
+        return {name: (np.array(st[4]), np.array(st[0])) for name, st in zip(names, states)}
+
 
 class RigidBodyModel:
     """``M(q)``, ``C(q, q')``, ``G(q)`` of a URDF, evaluated by pybullet in a private DIRECT client.
