@@ -7,9 +7,10 @@ Two roles, kept apart on purpose:
   actuation, the parallelogram's loop closed by gear constraints (:mod:`pipeline.sim.structure`),
   stepped at the control rate.
 * :class:`RigidBodyModel` answers ``M(q)``, ``C(q, q')`` and ``G(q)`` for a URDF in a client of its own
-  (it never takes part in the physics), folded onto the three actuated joints.  :func:`nominal_model` builds the controllers' model from a
-  copy of the URDF whose masses, inertias and centres of mass are off by a relative error (20 % by
-  default), written to a temporary file on the fly.
+  (it never takes part in the physics), folded onto the three actuated joints.
+  :func:`nominal_model` builds the controllers' model from a copy of the URDF whose masses, inertias
+  and centres of mass are off by a relative error (20 % by default), written to a temporary file on
+  the fly.
 
 pybullet exposes ``M(q)`` (``calculateMassMatrix``) and ``C(q, q') q' + G(q)``
 (``calculateInverseDynamics`` with zero acceleration), not the matrix ``C``.  The Christoffel form of
