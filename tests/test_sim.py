@@ -88,7 +88,7 @@ def _cavusoglu_M_G(theta, g=9.81):
 
 
 def test_rigid_body_model_is_the_published_phantom_model(tmp_path):
-    """pybullet's folded M(q), G(q) of phantom.urdf (pen removed) equal Cavusoglu & Feygin's closed form."""
+    """pybullet's folded M(q), C(q, q') q', G(q) of phantom.urdf (pen removed) equal Cavusoglu & Feygin's."""
     import xml.etree.ElementTree as ET
 
     from pipeline.sim.kinematics import URDF_PATH
@@ -104,11 +104,22 @@ def test_rigid_body_model_is_the_published_phantom_model(tmp_path):
     model = RigidBodyModel(bare)
     # the paper's absolute angles: theta2 = shoulder, theta3 = shoulder + elbow + pi/2
     T = np.array([[1.0, 0, 0], [0, 1, 0], [0, 1, 1]])
+    def published(q):
+        M, G = _cavusoglu_M_G(T @ q + [0, 0, np.pi / 2])
+        return T.T @ M @ T, T.T @ G
+
+    rng = np.random.default_rng(6)
     try:
         for q in _random_configs(30, seed=4):
-            M, G = _cavusoglu_M_G(T @ q + [0, 0, np.pi / 2])
-            assert_allclose(model.mass_matrix(q), T.T @ M @ T, rtol=0, atol=1e-10)
-            assert_allclose(model.gravity(q), T.T @ G, rtol=0, atol=1e-9)
+            M, G = published(q)
+            assert_allclose(model.mass_matrix(q), M, rtol=0, atol=1e-10)
+            assert_allclose(model.gravity(q), G, rtol=0, atol=1e-9)
+            # Coriolis/centrifugal torque from the published M by Lagrange's equations:
+            # h = M' q' - 1/2 d/dq (q'^T M q'), derivatives by central differences
+            qd, eps = rng.uniform(-2, 2, 3), 1e-6
+            dM = [(published(q + eps * e)[0] - published(q - eps * e)[0]) / (2 * eps) for e in np.eye(3)]
+            h = sum(qd[k] * dM[k] for k in range(3)) @ qd - 0.5 * np.array([qd @ dMk @ qd for dMk in dM])
+            assert_allclose(model.inverse_dynamics(q, qd, np.zeros(3)) - model.gravity(q), h, rtol=0, atol=1e-8)
     finally:
         model.close()
 

@@ -15,8 +15,8 @@
   kinematics, L1 = L2 = 0.135 m for the Omni/Desktop class, are in A. Jarillo-Silva et al.,
   "PHANToM OMNI haptic device: kinematic and manipulability", CERMA 2009; its masses are not).
   The numbers are the memo's, as reproduced in an independent open-source C++ implementation of the
-  model; tests/test_sim.py checks that pybullet's M(q), C(q, q') q' and G(q) of this file equal the
-  closed form of [1] (eq. for M, C, N there) to rounding.
+  model; tests/test_sim.py checks that pybullet's M(q) and G(q) of this file equal the closed form
+  of [1] to rounding, and C(q, q') q' the one that form's M implies (Lagrange's equations).
 
   Bodies of [1] and the links that carry them (x along each link, y the joint axis):
     body be (upper arm with its capstan and counterweight), rotates with theta2 about the shoulder:
