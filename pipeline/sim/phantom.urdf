@@ -10,8 +10,8 @@
   [2] M. C. Cavusoglu, D. Feygin, F. Tendick, "A critical study of the mechanical and electrical
       properties of the PHANToM haptic interface and improvements for high performance control",
       Presence 11(6):555-568, 2002 (the same model).
-  The Premium 1.5 is the only PHANToM whose link masses and inertias are published; the Desktop of
-  the paper has the same mechanism (waist, shoulder, parallelogram elbow) at a smaller scale (its
+  The Premium 1.5 is the PHANToM whose link masses and inertias are published (we found none for the
+  Desktop or the Omni); the Desktop of the paper has the same mechanism (waist, shoulder, parallelogram elbow) at a smaller scale (its
   kinematics, L1 = L2 = 0.135 m for the Omni/Desktop class, are in A. Jarillo-Silva et al.,
   "PHANToM OMNI haptic device: kinematic and manipulability", CERMA 2009; its masses are not).
   The numbers are the memo's, as reproduced in an independent open-source C++ implementation of the
