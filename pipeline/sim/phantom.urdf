@@ -11,9 +11,9 @@
       properties of the PHANToM haptic interface and improvements for high performance control",
       Presence 11(6):555-568, 2002 (the same model).
   The Premium 1.5 is the PHANToM whose link masses and inertias are published (we found none for the
-  Desktop or the Omni); the Desktop of the paper has the same mechanism (waist, shoulder, parallelogram elbow) at a smaller scale (its
-  kinematics, L1 = L2 = 0.135 m for the Omni/Desktop class, are in A. Jarillo-Silva et al.,
-  "PHANToM OMNI haptic device: kinematic and manipulability", CERMA 2009; its masses are not).
+  Desktop or the Omni).  The paper's Desktop has the same mechanism (waist, shoulder, parallelogram
+  elbow) at a smaller scale: L1 = L2 = 0.135 m for the Omni/Desktop class in A. Jarillo-Silva et al.,
+  "PHANToM OMNI haptic device: kinematic and manipulability", CERMA 2009, which gives no masses.
   The numbers are the memo's, as reproduced in an independent open-source C++ implementation of the
   model; tests/test_sim.py checks that pybullet's M(q) and G(q) of this file equal the closed form
   of [1] to rounding, and C(q, q') q' the one that form's M implies (Lagrange's equations).
