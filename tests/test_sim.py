@@ -168,11 +168,14 @@ def test_gear_constraints_close_the_parallelogram():
     p.setTimeStep(1e-3, physicsClientId=client)
     p.setPhysicsEngineParameter(numSolverIterations=10, physicsClientId=client)
     try:
-        # without the URDF's joint friction and damping, which the folded model does not contain
-        for j in arm.structure.tree:
-            p.changeDynamics(arm.body, j, jointDamping=0.0, physicsClientId=client)
         q, qd = np.array([0.3, 0.4, -1.5]), np.array([0.5, -0.3, 0.8])
         arm.reset(q, qd)
+        # without the URDF's joint friction and damping, which the folded model does not contain
+        tree = list(arm.structure.tree)
+        p.setJointMotorControlArray(arm.body, tree, p.VELOCITY_CONTROL, forces=[0.0] * len(tree),
+                                    physicsClientId=client)
+        for j in tree:
+            p.changeDynamics(arm.body, j, jointDamping=0.0, physicsClientId=client)
         tau = np.array([0.002, 0.005, -0.002])
         errors = []
         for _ in range(200):
@@ -189,6 +192,26 @@ def test_gear_constraints_close_the_parallelogram():
     finally:
         model.close()
         p.disconnect(client)
+
+
+@pytest.mark.parametrize("extra, moves", [(5e-4, False), (3e-3, True)])
+def test_the_arm_has_the_urdfs_dry_friction(extra, moves):
+    """Gravity compensated, a waist torque below the URDF's 1e-3 N m friction leaves the arm still."""
+    client = p.connect(p.DIRECT)
+    arm, model = Arm(client), RigidBodyModel()
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    p.setTimeStep(1e-3, physicsClientId=client)
+    try:
+        q0 = np.array([0.0, 0.4, -1.5])
+        arm.reset(q0, np.zeros(3))
+        for _ in range(500):
+            arm.apply(model.gravity(arm.state()[0]) + [extra, 0.0, 0.0])
+            p.stepSimulation(physicsClientId=client)
+        assert (abs(arm.state()[0][0] - q0[0]) > 1e-2) == moves
+    finally:
+        model.close()
+        p.disconnect(client)
+
 
 def test_forward_kinematics_and_jacobian_match_pybullet(client):
     arm = Arm(client)

@@ -3,9 +3,9 @@
 Two roles, kept apart on purpose:
 
 * :class:`Arm` is the *true* plant: the URDF loaded into the scene's DIRECT client, default velocity
-  motors switched off (velocity control with zero force) so that the commanded torque is the only
-  actuation, the parallelogram's loop closed by gear constraints (:mod:`pipeline.sim.structure`),
-  stepped at the control rate.
+  motors reduced to the URDF's joint friction so that the commanded torque is the only actuation,
+  the parallelogram's loop closed by gear constraints (:mod:`pipeline.sim.structure`), stepped at
+  the control rate.
 * :class:`RigidBodyModel` answers ``M(q)``, ``C(q, q')`` and ``G(q)`` for a URDF in a client of its own
   (it never takes part in the physics), folded onto the three actuated joints.
   :func:`nominal_model` builds the controllers' model from a copy of the URDF whose masses, inertias
@@ -71,11 +71,8 @@ class Arm:
         self.body, self.structure = load_arm_urdf(client, urdf)
         self.joints = list(self.structure.actuated)
         self.tip_link = self.structure.tip_link
-        tree = list(self.structure.tree)
-        # pybullet's default velocity motors would otherwise hold every joint still.
-        p.setJointMotorControlArray(
-            self.body, tree, p.VELOCITY_CONTROL, forces=[0.0] * len(tree), physicsClientId=client
-        )
+        self._friction = [p.getJointInfo(self.body, j, physicsClientId=client)[7] for j in self.structure.tree]
+        self._set_friction()
         for passive, leader, multiplier in self.structure.mimics:
             # the gear row holds q_passive - multiplier q_leader at zero (velocity level, drift by erp)
             cid = p.createConstraint(
@@ -86,11 +83,23 @@ class Arm:
                 cid, gearRatio=-multiplier, maxForce=LOOP_MAX_TORQUE, erp=LOOP_ERP, physicsClientId=client
             )
 
+    def _set_friction(self) -> None:
+        """Each joint's velocity motor, held at zero velocity with its force capped at the URDF's joint
+        friction, is that joint's dry (Coulomb) friction; torque commands act on top of it
+        (pybullet's default cap would hold every joint still).  pybullet turns the cap into an
+        impulse with the time step in force when it is set, so :meth:`reset` sets it again."""
+        tree = list(self.structure.tree)
+        p.setJointMotorControlArray(
+            self.body, tree, p.VELOCITY_CONTROL, targetVelocities=[0.0] * len(tree),
+            forces=self._friction, physicsClientId=self.client,
+        )
+
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
         """Put the arm at joint angles ``q`` with velocities ``qd`` (the passive joints follow)."""
         qs, vs = self.structure.tree_positions(q), self.structure.tree_velocities(qd)
         for j, qj, vj in zip(self.structure.tree, qs, vs):
             p.resetJointState(self.body, j, qj, vj, physicsClientId=self.client)
+        self._set_friction()
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles and velocities, one round trip (views into one array: built once, not twice)."""
