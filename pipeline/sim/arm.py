@@ -71,7 +71,8 @@ class Arm:
         self.body, self.structure = load_arm_urdf(client, urdf)
         self.joints = list(self.structure.actuated)
         self.tip_link = self.structure.tip_link
-        self._friction = [p.getJointInfo(self.body, j, physicsClientId=client)[7] for j in self.structure.tree]
+        tree = self.structure.tree
+        self._friction = [p.getJointInfo(self.body, j, physicsClientId=client)[7] for j in tree]
         self._set_friction()
         for passive, leader, multiplier in self.structure.mimics:
             # the gear row holds q_passive - multiplier q_leader at zero (velocity level, drift by erp)
