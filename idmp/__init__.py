@@ -1,14 +1,22 @@
 """idmp: Dynamical Movement Primitives, DMP+ and incremental DMPs (IDMP).
 
-Pure numpy/scipy mathematics; no files beyond a skill's own ``save``/``load``, no configuration
-framework, no visualisation. Equation numbers refer to the paper this package implements (see
-the README).
+Pure numpy/scipy mathematics; no files beyond a model's own ``save`` and :func:`load`, no
+configuration framework, no visualisation. Equation numbers refer to the paper this package
+implements, "A Trajectory and Force Dual-incremental Robot Skill Learning and Generalization
+Framework using Improved Dynamical Movement Primitives and Adaptive Neural Network Control".
 """
 
+from .basis import Placement
 from .dmp import DMP
-from .dmp_plus import DMPPlus
-from .idmp import IDMP, TransitionState
-from .scaling import DegenerateGoalWarning
+from .dmp_plus import DMPPlus, Solver
+from .idmp import IDMP
+from .persistence import load
+from .primitive import Primitive
+from .scaling import DegenerateGoalWarning, Scaling
+from .transition import TransitionState, Zeta
 
-__all__ = ["DMP", "DMPPlus", "IDMP", "TransitionState", "DegenerateGoalWarning"]
+__all__ = [
+    "DMP", "DMPPlus", "IDMP", "Primitive", "TransitionState", "load",
+    "Placement", "Scaling", "Solver", "Zeta", "DegenerateGoalWarning",
+]
 __version__ = "0.1.0"

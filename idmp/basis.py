@@ -7,9 +7,19 @@ goal in phase, as the phase decays exponentially.
 
 from __future__ import annotations
 
+import enum
+
 import numpy as np
 
-_TINY = 1e-300  # keeps sum(phi) > 0 where every kernel has underflowed
+TINY = 1e-300  # keeps sum(phi) > 0 where every kernel has underflowed
+
+
+class Placement(str, enum.Enum):
+    """Where the kernels go: evenly spaced in time (:func:`kernel_centres`), or at random
+    (:func:`random_kernels`)."""
+
+    time = "time"
+    random = "random"
 
 
 def kernel_centres(n_kernels: int, o: float) -> np.ndarray:
@@ -63,4 +73,4 @@ def normalized_features(phi: np.ndarray, s: np.ndarray) -> np.ndarray:
 
     They sum to ``s`` (eq. 7), which is what makes the forcing term vanish at the goal.
     """
-    return phi * (np.asarray(s, dtype=float) / np.maximum(phi.sum(axis=1), _TINY))[:, None]
+    return phi * (np.asarray(s, dtype=float) / np.maximum(phi.sum(axis=1), TINY))[:, None]

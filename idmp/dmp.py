@@ -7,7 +7,8 @@ The transformation system, eq. (1) (with the scaling choices of :mod:`idmp.scali
     \\tau \\dot v = K (g - x) - D v + P(s) + S f(s), \\qquad \\tau \\dot x = v,
     \\qquad f(s) = \\theta^T \\Psi(s),
 
-is driven by the phase of eq. (3) and the normalised kernels of eq. (2). Since
+is driven by the phase of eq. (3) and the normalised kernels of eq. (2); :class:`~idmp.Primitive`
+integrates it, and this module learns :math:`\\theta`. Since
 :math:`v = \\tau \\dot x`, :math:`\\tau \\dot v = \\tau^2 \\ddot x`, and solving (1) for
 :math:`f` gives the target of eq. (5) with the damping term's sign corrected (the paper prints
 :math:`- D v`):
@@ -20,20 +21,21 @@ demonstrations, by linear least squares.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+import os
 
 import numpy as np
 
-from . import basis, scaling
-from .integrate import integrate, is_uniform
+from . import basis, persistence, scaling
+from .basis import Placement
 from .phase import phase
-from .validation import Demo, check_choice, check_count, check_demos, check_point, check_positive, check_time
+from .primitive import Primitive
+from .scaling import Scaling
+from .validation import Demo, check_choice, check_count, check_demos, check_positive
 
-PLACEMENTS = ("time", "random")
 
-
-def forcing_target(demo: Demo, s: np.ndarray, gain: np.ndarray, extra: np.ndarray, tau: float, K: float, D: float) -> np.ndarray:
+def forcing_target(
+    demo: Demo, s: np.ndarray, gain: np.ndarray, extra: np.ndarray, tau: float, K: float, D: float
+) -> np.ndarray:
     """Target forcing term of one demonstration, eq. (5) with the sign corrected.
 
     .. math:: f^{tar} = S^{-1} \\left(\\tau^2 \\ddot x - K (g - x) + D \\tau \\dot x - P(s)\\right)
@@ -55,7 +57,8 @@ def start_velocity(demo: Demo) -> np.ndarray:
     return np.gradient(demo.x[:3], demo.t[:3], axis=0, edge_order=2)[0]
 
 
-class DMP:
+@persistence.register_kind
+class DMP(Primitive):
     """Discrete Dynamical Movement Primitive in any number of dimensions.
 
     Parameters
@@ -66,7 +69,7 @@ class DMP:
         Stiffness and damping of eq. (1); the default is critically damped (:math:`D^2 = 4K`).
     o : float
         Decay rate of the canonical system, eq. (3); the default ends the movement at
-        :math:`s(\\tau) = 0.01`.
+        :math:`s(\\tau) = e^{-4.6} \\approx 0.01`.
     placement : {"time", "random"}
         Kernel centres evenly spaced in time (default), or random centres and widths as the
         paper's experiment 1 uses (seeded by ``seed``).
@@ -103,10 +106,10 @@ class DMP:
         *,
         K: float = 156.25,
         D: float = 25.0,
-        o: float = float(np.log(100.0)),
-        placement: str = "time",
+        o: float = 4.6,
+        placement: Placement | str = Placement.time,
         overlap: float = 0.5,
-        scaling: str = "diagonal",
+        scaling: Scaling | str = Scaling.diagonal,
         degenerate_tol: float = 1e-2,
         seed: int = 0,
         centres=None,
@@ -116,26 +119,31 @@ class DMP:
         self.K = check_positive(K, "K")
         self.D = check_positive(D, "D")
         self.o = check_positive(o, "o")
-        self.placement = check_choice(placement, "placement", PLACEMENTS)
+        self.placement = check_choice(placement, "placement", Placement)
         self.overlap = float(overlap)
         if not 0.0 < self.overlap < 1.0:
             raise ValueError(f"overlap must lie in (0, 1), got {overlap!r}")
-        self.scaling = check_choice(scaling, "scaling", scaling_choices())
+        self.scaling = check_choice(scaling, "scaling", Scaling)
         self.degenerate_tol = float(degenerate_tol)
         self.seed = int(seed)
         self.centres = None if centres is None else np.asarray(centres, dtype=float)
         self.widths = None if widths is None else np.asarray(widths, dtype=float)
         if (self.centres is None) != (self.widths is None):
             raise ValueError("give both centres and widths, or neither")
-        if self.centres is not None and (self.centres.shape != (self.n_kernels,) or self.widths.shape != (self.n_kernels,)):
-            raise ValueError(f"centres and widths must both have shape ({self.n_kernels},), got {self.centres.shape} and {self.widths.shape}")
+        shape = (self.n_kernels,)
+        if self.centres is not None and (self.centres.shape != shape or self.widths.shape != shape):
+            raise ValueError(
+                f"centres and widths must both have shape {shape}, "
+                f"got {self.centres.shape} and {self.widths.shape}"
+            )
 
     # -- kernels and forcing term -------------------------------------------------------------
     def _place_kernels(self) -> None:
         if self.centres is not None:
             self.centres_, self.widths_ = self.centres.copy(), self.widths.copy()
-        elif self.placement == "random":
-            self.centres_, self.widths_ = basis.random_kernels(self.n_kernels, self.o, self.overlap, np.random.default_rng(self.seed))
+        elif self.placement == Placement.random:
+            rng = np.random.default_rng(self.seed)
+            self.centres_, self.widths_ = basis.random_kernels(self.n_kernels, self.o, self.overlap, rng)
         else:
             self.centres_ = basis.kernel_centres(self.n_kernels, self.o)
             self.widths_ = basis.kernel_widths(self.centres_, self.overlap)
@@ -155,14 +163,9 @@ class DMP:
     def _solve(self, features: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
         return np.linalg.lstsq(features, target, rcond=None)[0]
 
-    # -- scaling -------------------------------------------------------------------------------
-    def gain(self, x0: np.ndarray, g: np.ndarray) -> np.ndarray:
-        """Forcing gain :math:`S` for start ``x0`` and goal ``g`` (see :mod:`idmp.scaling`)."""
-        return scaling.forcing_gain(self.scaling, x0, g, self.K, self.degenerate_, self.reference_)
-
     # -- learning ------------------------------------------------------------------------------
     def targets(self, demos: list[Demo]) -> tuple[np.ndarray, np.ndarray]:
-        """Phases and forcing targets of eq. (5) of validated demonstrations, stacked over all samples."""
+        """Phases and forcing targets, eq. (5), of validated demonstrations, stacked over all samples."""
         phases, targets = [], []
         for demo in demos:
             tau = demo.t[-1]
@@ -189,7 +192,8 @@ class DMP:
         starts = np.stack([d.x[0] for d in demos])
         goals = np.stack([d.x[-1] for d in demos])
         ranges = np.stack([np.ptp(d.x, axis=0) for d in demos])
-        self.degenerate_ = scaling.degenerate_dimensions(self.scaling, starts, goals, ranges, self.degenerate_tol)
+        tol = self.degenerate_tol
+        self.degenerate_ = scaling.degenerate_dimensions(self.scaling, starts, goals, ranges, tol)
         scaling.warn_degenerate(self.degenerate_, self.degenerate_tol)
         self.x0_, self.g_ = starts.mean(axis=0), goals.mean(axis=0)
         self.reference_ = self.g_ - self.x0_
@@ -201,56 +205,6 @@ class DMP:
         self.n_dims_ = self.x0_.size
         return self
 
-    # -- reproduction and generalisation ---------------------------------------------------------
-    def rollout(self, t, x0=None, g=None, tau=None, xd0=None, *, derivatives: bool = False, forcing_values: np.ndarray | None = None):
-        """Integrate eq. (1) over the sample times ``t``, generalising start, goal and duration.
-
-        Parameters
-        ----------
-        t : array_like, shape (T,)
-            Sample times, strictly increasing; the movement starts at ``t[0]``.
-        x0, g : array_like, shape (d,), optional
-            New start and goal (default: the demonstrated ones).
-        tau : float, optional
-            New duration, seconds (default: the demonstrated one); the phase is
-            :math:`s = \\exp(-o (t - t_0) / \\tau)`.
-        xd0 : array_like, shape (d,), optional
-            Start velocity (default: the demonstrated one).
-        derivatives : bool
-            Also return velocity and acceleration.
-        forcing_values : ndarray, shape (T, d), optional
-            The forcing term already evaluated at the phases of ``t`` (callers that have it, such
-            as IDMP growth, skip re-evaluating it); ``t`` must then be uniform.
-
-        Returns
-        -------
-        x : ndarray, shape (T, d)
-            Positions; with ``derivatives=True`` a tuple ``(x, xd, xdd)``.
-        """
-        self._check_fitted()
-        t = check_time(t)
-        t = t - t[0]
-        d = self.n_dims_
-        x0 = self.x0_ if x0 is None else check_point(x0, d, "x0")
-        g = self.g_ if g is None else check_point(g, d, "g")
-        tau = self.tau_ if tau is None else check_positive(tau, "tau")
-        xd0 = self.xd0_ if xd0 is None else check_point(xd0, d, "xd0")
-        gain = self.gain(x0, g)
-
-        if forcing_values is not None and (not is_uniform(t) or forcing_values.shape != (t.size, d)):
-            raise ValueError(f"forcing_values must have shape ({t.size}, {d}) on a uniform t, got {forcing_values.shape}")
-
-        def input_at(times: np.ndarray) -> np.ndarray:
-            s = phase(times, tau, self.o)
-            f = self.forcing(s) if forcing_values is None else forcing_values
-            return self.K * g + scaling.goal_term(self.scaling, x0, g, self.K, s) + f @ gain.T
-
-        x, v = integrate(t, input_at, x0, tau * xd0, tau, self.K, self.D)
-        if not derivatives:
-            return x
-        vdot = (input_at(t) - self.K * x - self.D * v) / tau
-        return x, v / tau, vdot / tau
-
     def _check_fitted(self) -> None:
         if not hasattr(self, "weights_"):
             raise ValueError(f"this {type(self).__name__} is not fitted yet: call fit(t, x) first")
@@ -260,58 +214,37 @@ class DMP:
     _FITTED = ("centres_", "widths_", "weights_", "x0_", "g_", "xd0_", "degenerate_", "reference_")
 
     def get_state(self, prefix: str = "") -> tuple[dict, dict]:
-        """Parameters (JSON-able) and fitted arrays, for saving."""
+        """Parameters (JSON-able, with ``kind``, the class name) and arrays, for saving.
+
+        Explicit ``centres`` and ``widths`` are saved as arrays of those names, so that a loaded
+        model refits with the same kernels.
+        """
         self._check_fitted()
         params = {name: getattr(self, name) for name in self._PARAMS}
         params.update(kind=type(self).__name__, tau_=self.tau_)
         arrays = {prefix + name: np.asarray(getattr(self, name)) for name in self._FITTED}
+        if self.centres is not None:
+            arrays.update({prefix + "centres": self.centres, prefix + "widths": self.widths})
         return params, arrays
 
     @classmethod
     def from_state(cls, params: dict, arrays, prefix: str = "") -> "DMP":
-        from .dmp_plus import DMPPlus  # a stored skill may be of either kind
-
-        kind = {"DMP": DMP, "DMPPlus": DMPPlus}[params["kind"]]
-        obj = kind(**{k: v for k, v in params.items() if k in kind._init_params()})
+        """Inverse of :meth:`get_state`: a fitted model of the kind ``params["kind"]`` names."""
+        kind = persistence.kind_class(params["kind"], DMP)
+        explicit = {name: arrays.get(prefix + name) for name in ("centres", "widths")}
+        obj = kind(**{k: v for k, v in params.items() if k in kind._PARAMS}, **explicit)
         for name in kind._FITTED:
             setattr(obj, name, np.array(arrays[prefix + name]))
         obj.tau_ = float(params["tau_"])
         obj.n_dims_ = obj.x0_.size
         return obj
 
-    @classmethod
-    def _init_params(cls) -> tuple[str, ...]:
-        return cls._PARAMS
-
-    def save(self, path) -> None:
-        """Write the fitted DMP to one portable ``.npz`` file (arrays plus JSON metadata)."""
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the fitted model to exactly ``path``: one portable ``.npz`` (arrays, JSON metadata)."""
         params, arrays = self.get_state()
-        save_npz(path, {"format": "idmp.DMP/1", "dmp": params}, arrays)
-
-    @classmethod
-    def load(cls, path) -> "DMP":
-        meta, arrays = load_npz(path)
-        return DMP.from_state(meta["dmp"], arrays)
+        persistence.save(path, FORMAT, {"dmp": params}, arrays)
 
 
-def scaling_choices() -> tuple[str, ...]:
-    return scaling.SCALINGS
-
-
-def save_npz(path, meta: dict, arrays: dict) -> None:
-    """Write arrays and JSON metadata to ``path`` atomically (temporary file, then rename)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as fh:
-        np.savez(fh, __meta__=np.array(json.dumps(meta)), **arrays)
-    tmp.replace(path)
-
-
-def load_npz(path) -> tuple[dict, dict]:
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"no saved skill at {path}")
-    with np.load(path, allow_pickle=False) as data:
-        if "__meta__" not in data:
-            raise ValueError(f"{path} is not a skill saved by idmp (no metadata)")
-        return json.loads(str(data["__meta__"])), {k: data[k] for k in data.files if k != "__meta__"}
+FORMAT = persistence.register_format(
+    persistence.Format("idmp.DMP", 1), lambda meta, arrays: DMP.from_state(meta["dmp"], arrays)
+)

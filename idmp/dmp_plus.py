@@ -23,14 +23,21 @@ by construction at the goal.
 
 from __future__ import annotations
 
+import enum
+
 import numpy as np
 
+from . import persistence
 from .dmp import DMP
-from .validation import check_choice, check_demos, check_positive
+from .validation import check_choice, check_demos, check_positive, keyword_default
 
-SOLVERS = ("local", "global")
+# "global" is a Python keyword, so the members are given by name -> value (members Solver.local and
+# Solver["global"]), which keeps every member's name equal to its value as for the other choices.
+Solver = enum.Enum("Solver", {"local": "local", "global": "global"}, type=str, module=__name__)
+Solver.__doc__ = "How DMP+ fits its local models: per kernel (the DMP+ paper's LWR) or by one least squares."
 
 
+@persistence.register_kind
 class DMPPlus(DMP):
     """DMP+ with truncated kernels and local biases.
 
@@ -53,10 +60,17 @@ class DMPPlus(DMP):
 
     _PARAMS = DMP._PARAMS + ("truncation", "solver")
 
-    def __init__(self, n_kernels: int = 20, *, truncation: float = 3.0, solver: str = "local", **kwargs) -> None:
+    def __init__(
+        self,
+        n_kernels: int = keyword_default(DMP, "n_kernels"),
+        *,
+        truncation: float = 3.0,
+        solver: Solver | str = Solver.local,
+        **kwargs,
+    ) -> None:
         super().__init__(n_kernels, **kwargs)
         self.truncation = check_positive(truncation, "truncation")
-        self.solver = check_choice(solver, "solver", SOLVERS)
+        self.solver = check_choice(solver, "solver", Solver)
 
     def truncated_kernels(self, s: np.ndarray) -> np.ndarray:
         """:math:`\\tilde\\psi_i(s)`, shape (T, n): the kernels, zero outside their support."""
@@ -72,7 +86,7 @@ class DMPPlus(DMP):
         return np.hstack([normalised * np.asarray(s)[:, None], normalised])
 
     def _solve(self, features: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
-        if self.solver == "global":
+        if self.solver == Solver["global"]:
             return np.linalg.lstsq(features, target, rcond=None)[0]
         return self._local_fit(s, target, np.arange(self.n_kernels), np.zeros((2 * self.n_kernels, target.shape[1])))
 
@@ -130,7 +144,7 @@ class DMPPlus(DMP):
         touched = np.flatnonzero([np.any((s_changed >= lo) & (s_changed <= hi)) for lo, hi in zip(low, high)])
         self.modified_kernels_ = touched
         if touched.size:
-            if self.solver == "local":
+            if self.solver == Solver.local:
                 self.weights_ = self._local_fit(s, target, touched, self.weights_.copy())
             else:
                 self.weights_ = self._refit_global(s, target, touched)

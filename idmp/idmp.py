@@ -1,19 +1,8 @@
-"""Incremental DMP (IDMP), eqs. (11)-(30) and Algorithm 1 of the paper.
+"""Incremental DMP (IDMP), eqs. (23)-(30) and Algorithm 1 of the paper.
 
-A fitted :class:`~idmp.DMP` is grown towards a new trajectory by adding *enhancement nodes*,
-random nonlinear maps of its raw kernels (eq. 11),
-
-.. math:: \\eta_j(s) = \\zeta(\\Phi(s) W_{ej} + \\beta_{ej}), \\qquad j = 1, \\dots, m,
-
-where :math:`\\zeta` keeps :math:`\\eta_j > 0` (logistic by default; with ``tanh`` the sum
-:math:`\\sum\\varphi + \\sum\\eta` could reach zero). With
-
-.. math::
-    \\Gamma = \\frac{\\sum_i \\varphi_i + \\sum_j \\eta_j}{\\sum_i \\varphi_i} \\;(15), \\qquad
-    \\gamma_j = \\frac{\\eta_j s}{\\sum_j \\eta_j} \\;(17), \\qquad
-    \\Upsilon = [\\gamma_1, \\dots, \\gamma_m],
-
-the grown forcing term is eq. (22),
+A fitted :class:`~idmp.DMP` is grown towards a new trajectory by adding *enhancement nodes*, one
+per increment; the forcing term of a state with ``m`` nodes is eq. (22) of
+:mod:`idmp.transition`,
 
 .. math:: f^N = \\theta^T\\Psi + (1/\\Gamma - 1)\\left(\\theta_C^T \\Psi - \\theta_U^T \\Upsilon\\right),
 
@@ -32,56 +21,36 @@ Every transition state :math:`m = 0, \\dots, M` stays recoverable (:meth:`IDMP.a
 the original DMP itself. Multi-style learning (eqs. 25-29) shares the nodes, :math:`\\Upsilon^c`
 and :math:`\\Gamma^c` between styles and solves for all of them at once, one right-hand side per
 style; eq. (30) interpolates their weights (:meth:`IDMP.interpolate`).
+
+The growth equations build on the normalised kernels :math:`\\Psi` of eq. (2) and the weights
+:math:`\\theta` of a plain DMP, so a :class:`~idmp.DMPPlus` (truncated kernels, a slope and a bias
+each) is not grown.
 """
 
 from __future__ import annotations
 
-import copy
+import os
 
 import numpy as np
-from scipy.special import expit
 from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
+from . import persistence
 from .basis import normalized_features
-from .dmp import DMP, load_npz, save_npz, start_velocity
+from .dmp import DMP, start_velocity
+from .dmp_plus import DMPPlus
 from .greville import lstsq_append
 from .phase import phase
-from .validation import Demo, check_count, check_demos, check_positive
-
-ZETAS = {
-    "logistic": expit,
-    "softplus": lambda z: np.logaddexp(0.0, z),
-}
-_TINY = 1e-300
+from .primitive import Primitive
+from .transition import TransitionState, Zeta, enhancement_nodes, grown_forcing, incremental_features
+from .validation import Demo, check_choice, check_count, check_demos, check_positive
 
 
-def enhancement_nodes(Phi: np.ndarray, W_e: np.ndarray, beta_e: np.ndarray, zeta: str) -> np.ndarray:
-    """Enhancement nodes of eq. (11), :math:`\\eta_j(s) = \\zeta(\\Phi(s) W_{ej} + \\beta_{ej})`, shape (T, m)."""
-    return ZETAS[zeta](Phi @ W_e + beta_e)
-
-
-def incremental_features(phi_sum: np.ndarray, s: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Scaling :math:`\\Gamma` of eq. (15) and normalised node features :math:`\\Upsilon` of eq. (17).
-
-    Returns
-    -------
-    Gamma : ndarray, shape (T,)
-    Upsilon : ndarray, shape (T, m)
-    """
-    eta_sum = eta.sum(axis=1)
-    gamma = (phi_sum + eta_sum) / np.maximum(phi_sum, _TINY)
-    upsilon = eta * (s / eta_sum)[:, None]
-    return gamma, upsilon
-
-
-def grown_forcing(f: np.ndarray, Psi: np.ndarray, gamma: np.ndarray, upsilon: np.ndarray, theta_C: np.ndarray, theta_U: np.ndarray) -> np.ndarray:
-    """Grown forcing term, eq. (22): :math:`f + (1/\\Gamma - 1)(\\Psi\\theta_C - \\Upsilon\\theta_U)`."""
-    return f + (1.0 / gamma - 1.0)[:, None] * (Psi @ theta_C - upsilon @ theta_U)
-
-
-def modification_weights(Psi: np.ndarray, Psi_pinv: np.ndarray, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray, rcond: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Weights :math:`\\theta_C, \\theta_U` of eq. (24) (eq. 29 with several right-hand sides), by Lemma 1.
+def modification_weights(
+    Psi: np.ndarray, Psi_pinv: np.ndarray, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray,
+    rcond: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Weights :math:`\\theta_C, \\theta_U` of eq. (24) (eq. 29: several right-hand sides), by Lemma 1.
 
     Solves :math:`[\\Psi \\,|\\, -\\Upsilon] [\\theta_C; \\theta_U] = \\Delta f\\, \\Gamma / (1 - \\Gamma)`
     in the minimum-norm least-squares sense, from :math:`\\Psi^+` and the current block
@@ -93,39 +62,15 @@ def modification_weights(Psi: np.ndarray, Psi_pinv: np.ndarray, gamma: np.ndarra
     return W[:n], W[n:]
 
 
-class TransitionState(DMP):
-    """One transition state of a grown skill: a DMP whose forcing term is eq. (22).
-
-    It shares the kernels, gains and original weights :math:`\\theta` of the DMP it was grown
-    from, adds ``m`` enhancement nodes with weights ``theta_C`` (n, d) and ``theta_U`` (m, d), and
-    defaults to the start, goal and duration of the trajectory it was grown towards.
-    """
-
-    def __init__(self, base: DMP, W_e: np.ndarray, beta_e: np.ndarray, zeta: str, theta_C: np.ndarray, theta_U: np.ndarray, x0, g, tau: float, xd0) -> None:
-        self.__dict__.update(copy.copy(base.__dict__))
-        self.base = base
-        self.W_e, self.beta_e, self.zeta = W_e, beta_e, zeta
-        self.theta_C, self.theta_U = theta_C, theta_U
-        self.x0_, self.g_, self.tau_, self.xd0_ = np.asarray(x0), np.asarray(g), float(tau), np.asarray(xd0)
-
-    def forcing(self, s: np.ndarray) -> np.ndarray:
-        phi = self.kernels(s)
-        Psi = normalized_features(phi, s)
-        eta = enhancement_nodes(phi, self.W_e, self.beta_e, self.zeta)
-        gamma, upsilon = incremental_features(phi.sum(axis=1), s, eta)
-        return grown_forcing(Psi @ self.weights_, Psi, gamma, upsilon, self.theta_C, self.theta_U)
-
-    def fit(self, *args, **kwargs):
-        raise TypeError("a transition state is not refitted: grow the IDMP it came from instead")
-
-
 class IDMP:
     """Incremental DMP: grow a fitted DMP towards new trajectories (Algorithm 1).
 
     Parameters
     ----------
     dmp : DMP
-        The fitted original skill (:math:`\\theta` is never modified).
+        The fitted original skill (:math:`\\theta` is never modified): a plain DMP, since the
+        growth builds on its normalised kernels :math:`\\Psi` of eq. (2) (not a DMPPlus, nor a
+        transition state: keep growing the IDMP that one came from).
     max_increments : int
         Nodes added per call of :meth:`fit` / :meth:`fit_styles` at most.
     tol : float, optional
@@ -159,15 +104,35 @@ class IDMP:
         Names of the styles (``[""]`` for single-style growth).
     """
 
-    def __init__(self, dmp: DMP, max_increments: int = 30, tol: float | None = None, *, zeta: str = "logistic", feature_scale: float = 1.0, seed: int = 0, rcond: float | None = None, progress: bool = False) -> None:
+    def __init__(
+        self,
+        dmp: DMP,
+        max_increments: int = 30,
+        tol: float | None = None,
+        *,
+        zeta: Zeta | str = Zeta.logistic,
+        feature_scale: float = 1.0,
+        seed: int = 0,
+        rcond: float | None = None,
+        progress: bool = False,
+    ) -> None:
+        if isinstance(dmp, DMPPlus):
+            raise ValueError(
+                "IDMP grows a plain DMP, not a DMPPlus: the growth, eqs. (21)-(24), builds on the normalised "
+                "kernels Psi of eq. (2) and the weights theta of a DMP, which DMP+ replaces by truncated "
+                "kernels with a slope and a bias each; grow DMP(...).fit(t, x) with the same kernels instead"
+            )
+        if isinstance(dmp, TransitionState):
+            raise ValueError(
+                "IDMP grows a fitted DMP, not a transition state: keep growing the IDMP the state came "
+                "from (IDMP.fit continues from its last increment)"
+            )
         if not isinstance(dmp, DMP) or not hasattr(dmp, "weights_"):
             raise ValueError("IDMP grows a fitted DMP: pass DMP(...).fit(t, x)")
         self.dmp = dmp
         self.max_increments = check_count(max_increments, "max_increments", minimum=0)
         self.tol = None if tol is None else check_positive(tol, "tol")
-        if zeta not in ZETAS:
-            raise ValueError(f"zeta must be one of {', '.join(map(repr, ZETAS))} (a positive transformation keeps eta > 0), got {zeta!r}")
-        self.zeta = zeta
+        self.zeta = check_choice(zeta, "zeta", Zeta, why=" (a positive transformation keeps eta > 0)")
         self.feature_scale = check_positive(feature_scale, "feature_scale")
         self.seed = int(seed)
         self.rcond = rcond
@@ -315,8 +280,8 @@ class IDMP:
         return total
 
     # -- transition states ------------------------------------------------------------------
-    def at(self, m: int, style: str | None = None) -> DMP:
-        """Transition state ``m`` (0 = the original DMP itself, unchanged)."""
+    def at(self, m: int, style: str | None = None) -> Primitive:
+        """Transition state ``m``: the original DMP itself for ``m = 0``, else a :class:`TransitionState`."""
         m = check_count(m, "m", minimum=0)
         if m > self.n_increments_:
             raise ValueError(f"transition state m = {m} does not exist: this skill has {self.n_increments_} increments")
@@ -340,11 +305,11 @@ class IDMP:
             raise ValueError(f"unknown style {style!r}; this skill has {self.styles_}")
         return self.styles_.index(style)
 
-    def style(self, name: str, m: int | None = None) -> DMP:
+    def style(self, name: str, m: int | None = None) -> Primitive:
         """A style of a multi-style skill, at its last (or a given) transition state."""
         return self.at(self.n_increments_ if m is None else m, style=name)
 
-    def interpolate(self, a: str, b: str, alpha: float, m: int | None = None) -> DMP:
+    def interpolate(self, a: str, b: str, alpha: float, m: int | None = None) -> Primitive:
         """Blend of two styles by their weights, eq. (30).
 
         ``alpha = 0`` gives style ``a``, ``alpha = 1`` style ``b``:
@@ -365,15 +330,15 @@ class IDMP:
         )
 
     def rollout(self, t, *args, **kwargs):
-        """Rollout of the grown skill, its last transition state (see :meth:`DMP.rollout`).
+        """Rollout of the grown skill, its last transition state (see :meth:`Primitive.rollout`).
 
         A multi-style skill has one per style: use ``skill.style(name).rollout(t)``.
         """
         return self.at(self.n_increments_).rollout(t, *args, **kwargs)
 
     # -- persistence ------------------------------------------------------------------------
-    def save(self, path) -> None:
-        """Write the whole skill (DMP, nodes, every transition state, settings) to one ``.npz``."""
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the whole skill (DMP, nodes, every transition state, settings) to exactly ``path``."""
         dmp_params, arrays = self.dmp.get_state(prefix="dmp.")
         M, S, n, d = self.n_increments_, len(self.styles_), self.dmp.n_kernels, self._d
         theta_U = np.zeros((M, S, M, d))
@@ -384,21 +349,31 @@ class IDMP:
             theta_C=np.array(self._theta_C).reshape(M, S, n, d), theta_U=theta_U,
             targets=np.array(self._targets).reshape(M, S, 3 * d + 1),
         )
-        settings = dict(max_increments=self.max_increments, tol=self.tol, zeta=self.zeta, feature_scale=self.feature_scale, seed=self.seed, rcond=self.rcond)
-        save_npz(path, {"format": "idmp.IDMP/1", "dmp": dmp_params, "idmp": settings, "styles": self.styles_}, arrays)
+        settings = dict(
+            max_increments=self.max_increments, tol=self.tol, zeta=self.zeta,
+            feature_scale=self.feature_scale, seed=self.seed, rcond=self.rcond,
+        )
+        persistence.save(path, FORMAT, {"dmp": dmp_params, "idmp": settings, "styles": self.styles_}, arrays)
 
     @classmethod
-    def load(cls, path) -> "IDMP":
-        """Read a skill written by :meth:`save`; it can keep growing with :meth:`fit`."""
-        meta, arrays = load_npz(path)
-        if meta.get("format") != "idmp.IDMP/1":
-            raise ValueError(f"{path} holds {meta.get('format')!r}, not an IDMP skill")
-        skill = cls(DMP.from_state(meta["dmp"], arrays, prefix="dmp."), **meta["idmp"])
-        skill.styles_ = list(meta["styles"])
-        skill.W_e_, skill.beta_e_, skill.errors_ = arrays["W_e"], arrays["beta_e"], arrays["errors"]
-        M = skill.W_e_.shape[1]
-        skill.n_increments_ = M
-        skill._theta_C = [arrays["theta_C"][m] for m in range(M)]
-        skill._theta_U = [arrays["theta_U"][m][:, : m + 1] for m in range(M)]
-        skill._targets = [arrays["targets"][m] for m in range(M)]
-        return skill
+    def load(cls, path: str | os.PathLike) -> "IDMP":
+        """Read a skill written by :meth:`save`; it can keep growing with :meth:`fit`.
+
+        A file of another kind is refused (:func:`idmp.load` reads any kind).
+        """
+        return persistence.load(path, cls)
+
+
+def _read(meta: dict, arrays) -> IDMP:
+    skill = IDMP(DMP.from_state(meta["dmp"], arrays, prefix="dmp."), **meta["idmp"])
+    skill.styles_ = list(meta["styles"])
+    skill.W_e_, skill.beta_e_, skill.errors_ = arrays["W_e"], arrays["beta_e"], arrays["errors"]
+    M = skill.W_e_.shape[1]
+    skill.n_increments_ = M
+    skill._theta_C = [arrays["theta_C"][m] for m in range(M)]
+    skill._theta_U = [arrays["theta_U"][m][:, : m + 1] for m in range(M)]
+    skill._targets = [arrays["targets"][m] for m in range(M)]
+    return skill
+
+
+FORMAT = persistence.register_format(persistence.Format("idmp.IDMP", 1), _read)

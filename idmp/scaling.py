@@ -1,4 +1,4 @@
-"""How the forcing term is scaled when start and goal change (DESIGN §3).
+"""How the forcing term is scaled when start and goal change.
 
 Eq. (1) writes the transformation system as
 
@@ -23,11 +23,18 @@ and the three choices differ in the gain :math:`S` and the extra term :math:`P`:
 
 from __future__ import annotations
 
+import enum
 import warnings
 
 import numpy as np
 
-SCALINGS = ("diagonal", "none", "rotation")
+
+class Scaling(str, enum.Enum):
+    """Scaling of the forcing term with a new start and goal (see the module docstring)."""
+
+    diagonal = "diagonal"
+    none = "none"
+    rotation = "rotation"
 
 
 class DegenerateGoalWarning(UserWarning):
@@ -42,9 +49,9 @@ def degenerate_dimensions(scaling: str, starts: np.ndarray, goals: np.ndarray, r
     (no direction to rotate). ``"none"`` divides by nothing.
     """
     tiny = np.finfo(float).tiny
-    if scaling == "diagonal":
+    if scaling == Scaling.diagonal:
         return np.any(np.abs(goals - starts) <= tol * np.maximum(ranges, tiny), axis=0)
-    if scaling == "rotation":
+    if scaling == Scaling.rotation:
         short = np.linalg.norm(goals - starts, axis=1) <= tol * np.maximum(np.linalg.norm(ranges, axis=1), tiny)
         return np.full(starts.shape[1], bool(short.any()))
     return np.zeros(starts.shape[1], dtype=bool)
@@ -96,9 +103,9 @@ def forcing_gain(scaling: str, x0: np.ndarray, g: np.ndarray, K: float, degenera
 
     ``reference`` is the demonstrated :math:`g - x_0` (its direction is the rotation's origin).
     """
-    if scaling == "none":
+    if scaling == Scaling.none:
         return K * np.eye(x0.size)
-    if scaling == "diagonal":
+    if scaling == Scaling.diagonal:
         return np.diag(np.where(degenerate, 1.0, g - x0))
     if degenerate.all() or np.linalg.norm(reference) == 0.0:
         return np.eye(x0.size)
@@ -108,6 +115,6 @@ def forcing_gain(scaling: str, x0: np.ndarray, g: np.ndarray, K: float, degenera
 
 def goal_term(scaling: str, x0: np.ndarray, g: np.ndarray, K: float, s: np.ndarray) -> np.ndarray:
     """Extra term :math:`P(s)` of the transformation system, shape (T, d)."""
-    if scaling == "none":
+    if scaling == Scaling.none:
         return -K * np.outer(s, g - x0)
     return np.zeros((s.size, x0.size))

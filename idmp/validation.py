@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import enum
+import inspect
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -105,7 +109,18 @@ def check_count(value, name: str, minimum: int = 1) -> int:
     return int(value)
 
 
-def check_choice(value: str, name: str, choices) -> str:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
-    return value
+def check_choice(value, name: str, choices: type[enum.Enum], why: str = "") -> str:
+    """``value`` (a member of the str-valued enum ``choices``, or its value) as a plain ``str``.
+
+    Plain strings are what models store and save, so files do not depend on the enum classes.
+    """
+    try:
+        return choices(value).value
+    except (ValueError, TypeError):
+        names = ", ".join(repr(member.value) for member in choices)
+        raise ValueError(f"{name} must be one of {names}{why}, got {value!r}") from None
+
+
+def keyword_default(function: Callable, name: str) -> Any:
+    """The default of parameter ``name`` of ``function``: a wrapper takes it from there, not a copy."""
+    return inspect.signature(function).parameters[name].default

@@ -5,20 +5,27 @@ Pure numpy: no simulator.  The closed-loop checks on a rigid-body model are in t
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from idmp.control import (
+    CONTROLLERS,
     AdaptiveNNController,
+    ControllerKind,
     Envelope,
     IncrementalNNController,
     IncrementalRBF,
     NNGains,
+    PDController,
     Plan,
     barrier_feedback,
     blf_value,
     envelope_violations,
+    first_window_error,
+    make_controller,
     nn_step,
     tracking_summary,
     weight_rate,
@@ -270,3 +277,17 @@ def test_make_controller_and_network_state_round_trip():
     for a, b in ((back.centres, net.centres), (back.weights, net.weights), (back.widths, net.widths)):
         assert_array_equal(a, b)
     assert back.n_original == net.n_original and back.add_radius == net.add_radius
+
+
+def test_controller_kinds_name_every_controller_and_defaults_have_one_definition():
+    assert [k.value for k in ControllerKind] == ["pd", "computed_torque", "adaptive_nn", "incremental_nn"]
+    assert set(CONTROLLERS) == set(ControllerKind)
+    for kind, cls in CONTROLLERS.items():
+        assert cls.name == kind.value and type(cls.name) is str
+        assert type(make_controller(kind)) is cls and type(make_controller(kind.value)) is cls
+    with pytest.raises(ValueError, match="unknown controller 'lqr'; choose from pd, computed_torque"):
+        make_controller("lqr")
+    assert NNGains().add_radius == inspect.signature(IncrementalRBF).parameters["add_radius"].default
+    assert_array_equal(make_controller("pd").kp, inspect.signature(PDController).parameters["kp"].default)
+    summary = inspect.signature(tracking_summary).parameters["window"].default
+    assert summary == inspect.signature(first_window_error).parameters["window"].default

@@ -1,3 +1,4 @@
+import inspect
 import warnings
 
 import numpy as np
@@ -5,7 +6,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.integrate import solve_ivp
 
-from idmp import DMP, DegenerateGoalWarning
+from idmp import DMP, DegenerateGoalWarning, Placement, Scaling
 from idmp.basis import kernel_activations, normalized_features
 from idmp.phase import phase
 from idmp.scaling import rotation_between
@@ -232,3 +233,21 @@ def test_load_refuses_a_file_that_is_not_a_skill(tmp_path):
         DMP.load(tmp_path / "other.npz")
     with pytest.raises(ValueError, match="no saved skill"):
         DMP.load(tmp_path / "missing.npz")
+
+
+def test_choices_are_str_enums_that_accept_plain_strings_and_store_plain_strings():
+    assert [m.value for m in Placement] == ["time", "random"]
+    assert [m.value for m in Scaling] == ["diagonal", "none", "rotation"]
+    t, x = curve()
+    by_name = DMP(6, placement="random", scaling="none", seed=2).fit(t, x)
+    by_member = DMP(6, placement=Placement.random, scaling=Scaling.none, seed=2).fit(t, x)
+    assert_array_equal(by_member.rollout(t), by_name.rollout(t))
+    assert type(by_member.placement) is str and by_member.placement == "random"
+    assert type(by_member.scaling) is str and by_member.scaling == "none"
+    with pytest.raises(ValueError, match="placement must be one of 'time', 'random', got 'grid'"):
+        DMP(5, placement="grid")
+
+
+def test_the_default_phase_decay_ends_the_movement_at_one_percent():
+    assert inspect.signature(DMP).parameters["o"].default == DMP().o == 4.6
+    assert phase(np.array([1.5]), 1.5, DMP().o)[0] == pytest.approx(0.01, rel=0.01)

@@ -1,8 +1,10 @@
+import inspect
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from idmp import DMP, DMPPlus
+from idmp import DMP, DMPPlus, Solver
 from idmp.validation import check_demos
 
 from ._trajectories import curve
@@ -74,3 +76,11 @@ def test_bad_arguments():
     t, x = curve()
     with pytest.raises(ValueError, match=r"changed must be a boolean mask of shape \(400,\) or a \(t_start, t_end\) window"):
         DMPPlus(5).fit(t, x).modify(t, x, changed=np.ones(3, bool))
+
+
+def test_solver_choices_and_the_kernel_count_default_come_from_one_definition():
+    assert [m.value for m in Solver] == ["local", "global"] and Solver["global"] == "global"
+    assert DMPPlus(solver=Solver["global"]).solver == "global" and type(DMPPlus().solver) is str
+    default = inspect.signature(DMP).parameters["n_kernels"].default
+    assert inspect.signature(DMPPlus).parameters["n_kernels"].default == default
+    assert DMPPlus().n_kernels == DMP().n_kernels

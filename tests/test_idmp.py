@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from idmp import DMP, IDMP, TransitionState
+from idmp import DMP, IDMP, DMPPlus, Primitive, TransitionState, Zeta
 from idmp.basis import kernel_activations, normalized_features
 from idmp.phase import phase
 from idmp.validation import check_demos
@@ -73,17 +73,28 @@ def test_the_grown_skill_reproduces_a_demonstration_better_than_the_dmp_it_grew_
     assert np.mean((skill.rollout(t) - x) ** 2) < 0.01 * np.mean((dmp.rollout(t) - x) ** 2)
 
 
-def test_transition_states_are_dmps_that_generalise(demo):
+def test_transition_states_are_primitives_that_generalise_but_are_not_fitted(demo):
     t, x, dmp = demo
     skill = IDMP(dmp, max_increments=5).fit(t, x)
     state = skill.at(5)
-    assert isinstance(state, TransitionState) and isinstance(state, DMP)
+    assert isinstance(state, TransitionState) and isinstance(state, Primitive)
+    assert not isinstance(state, DMP) and not hasattr(state, "fit")  # grow the IDMP instead
+    assert state.base is dmp and state.n_nodes == 5
+    assert (state.K, state.D, state.o, state.scaling) == (dmp.K, dmp.D, dmp.o, dmp.scaling)
     moved = state.rollout(np.linspace(0, 3 * t[-1], 800), g=state.g_ + 0.01)
     assert_allclose(moved[-1], state.g_ + 0.01, atol=1e-4)
     with pytest.raises(ValueError, match="m = 6 does not exist"):
         skill.at(6)
-    with pytest.raises(TypeError, match="not refitted"):
-        state.fit(t, x)
+    with pytest.raises(ValueError, match="not a transition state: keep growing the IDMP"):
+        IDMP(state)
+
+
+def test_a_dmp_plus_base_is_refused_at_construction(demo):
+    t, x, _ = demo
+    for solver in ("local", "global"):
+        plus = DMPPlus(5, solver=solver).fit(t, x)
+        with pytest.raises(ValueError, match=r"plain DMP, not a DMPPlus: .*normalised kernels Psi of eq"):
+            IDMP(plus)
 
 
 def test_zeta_must_keep_the_nodes_positive(demo):
@@ -157,5 +168,14 @@ def test_bad_arguments(demo, tmp_path):
     with pytest.raises(ValueError, match="NaN or inf"):
         IDMP(dmp).fit(t, np.full_like(x, np.nan))
     dmp.save(tmp_path / "dmp.npz")
-    with pytest.raises(ValueError, match="not an IDMP skill"):
+    with pytest.raises(ValueError, match=r"holds a DMP \(format idmp.DMP/1\), not an IDMP"):
         IDMP.load(tmp_path / "dmp.npz")
+
+
+def test_zeta_is_a_str_enum_and_the_skill_stores_a_plain_string(demo):
+    t, x, dmp = demo
+    assert [m.value for m in Zeta] == ["logistic", "softplus"]
+    by_member = IDMP(dmp, max_increments=3, zeta=Zeta.softplus).fit(t, target_with_bump(t, x))
+    by_name = IDMP(dmp, max_increments=3, zeta="softplus").fit(t, target_with_bump(t, x))
+    assert type(by_member.zeta) is str and by_member.zeta == "softplus"
+    assert_array_equal(by_member.rollout(t), by_name.rollout(t))

@@ -6,6 +6,7 @@ from idmp.control.controllers import (
     AdaptiveNNController,
     ComputedTorqueController,
     Controller,
+    ControllerKind,
     DynamicsModel,
     IncrementalNNController,
     NNGains,
@@ -30,9 +31,9 @@ from idmp.control.tracking_metrics import (
 )
 
 __all__ = [
-    "CONTROLLERS", "make_controller", "AdaptiveNNController", "ComputedTorqueController", "Controller", "DynamicsModel",
-    "IncrementalNNController", "NNGains", "PDController", "Plan", "computed_torque", "nn_step",
-    "pd_torque", "weight_rate", "Envelope", "active_bound", "barrier_feedback", "blf_value",
-    "IncrementalRBF", "cartesian_rmse", "envelope_violations", "first_window_error", "joint_max",
-    "joint_rms", "outside_envelope", "tracking_summary",
+    "CONTROLLERS", "ControllerKind", "make_controller", "AdaptiveNNController", "ComputedTorqueController",
+    "Controller", "DynamicsModel", "IncrementalNNController", "NNGains", "PDController", "Plan",
+    "computed_torque", "nn_step", "pd_torque", "weight_rate", "Envelope", "active_bound",
+    "barrier_feedback", "blf_value", "IncrementalRBF", "cartesian_rmse", "envelope_violations",
+    "first_window_error", "joint_max", "joint_rms", "outside_envelope", "tracking_summary",
 ]

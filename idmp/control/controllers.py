@@ -1,80 +1,23 @@
 r"""Joint-space tracking controllers: PD, computed torque, adaptive NN, incremental adaptive NN.
 
-Plant (31): :math:`M(q)\ddot q + C(q,\dot q)\dot q + G(q) = \tau + \tau_e`.
-
-Consistent incremental adaptive NN law (the paper's (32) with its sign slips removed)
----------------------------------------------------------------------------------------
+Plant (31): :math:`M(q)\ddot q + C(q,\dot q)\dot q + G(q) = \tau + \tau_e`.  The NN controllers
+run the consistent form of the paper's law (32) and update (44), with its sign slips removed:
 
 .. math::
 
-    e = q_d - q, \qquad \alpha = \dot q_d + \Lambda e \;(\Lambda > 0), \qquad \delta = \alpha - \dot q,
+    e = q_d - q, \qquad \alpha = \dot q_d + \Lambda e \;(\Lambda > \kappa), \qquad \delta = \alpha - \dot q,
 
     \tau = \hat M(q_d)\dot\alpha + \hat C(q_d,\dot q_d)\alpha + \hat G(q_d) + K_\tau \delta + F(e)
            - \hat\tau_e + \hat W^T S(z) + \tau_r,                                          \tag{32}
 
-with :math:`\hat M, \hat C, \hat G` from a *nominal* model, :math:`\dot\alpha = \ddot q_d + \Lambda\dot e`
-(measured :math:`\dot e = \dot q_d - \dot q`), :math:`F` the barrier feedback (43) of
-:mod:`idmp.control.envelope`, :math:`\tau_r = u \tanh(u\delta/\varpi)` the robust term of (47), and
+    \dot{\hat W} = \Gamma_s\big(S(z)\,\delta^T - K_s \hat W\big),                             \tag{44}
 
-.. math::
-
-    \dot{\hat W} = \Gamma_s\big(S(z)\,\delta^T - K_s \hat W\big).                           \tag{44}
-
-Substituting (32) in (31) with :math:`M\dot\delta = M\dot\alpha - M\ddot q` gives (34) as
-
-.. math::
-
-    M\dot\delta = -C\delta - K_\tau\delta - F - \hat W^T S - \tau_r + Y, \qquad
-    Y = \tilde M\dot\alpha + \tilde C\alpha + \tilde G + \tilde\tau_e = W^{*T}S(z) + \varepsilon,
-
-:math:`\tilde M = M(q) - \hat M(q_d)` etc., :math:`\tilde\tau_e = \tau_e - \hat\tau_e`.
-Lyapunov argument, :math:`V = V_1 + \tfrac12\delta^T M\delta + \tfrac12\mathrm{tr}(\tilde W^T\Gamma_s^{-1}\tilde W)`,
-:math:`\tilde W = \hat W - W^*`, :math:`V_1` of (35).  Since :math:`\dot e = \delta - \Lambda e` and
-:math:`\dot v / v \ge -\kappa`,
-
-.. math::
-
-    \dot V_1 = \sum_i F_i\,(\delta_i - (\Lambda_i + \dot v/v) e_i)
-             \le F^T\delta - k_c k_b\sum_i \frac{e_i^2}{b_i^2-e_i^2} \le F^T\delta - 2k_c V_1,
-             \qquad k_c = \min_i\Lambda_i - \kappa > 0,                                    \tag{38-40}
-
-using :math:`x \ge \ln(1+x)`.  Property 1 (:math:`\dot M - 2C` skew) removes :math:`C`:
-:math:`\tfrac{d}{dt}\tfrac12\delta^T M\delta = -\delta^T K_\tau\delta - \delta^T F - \delta^T\tilde W^T S
-+ \delta^T(\varepsilon - \tau_r)`, and (44) gives
-:math:`\tfrac{d}{dt}\tfrac12\mathrm{tr}(\tilde W^T\Gamma_s^{-1}\tilde W) = \delta^T\tilde W^T S
-- K_s\,\mathrm{tr}(\tilde W^T\hat W)`.  The :math:`F` and :math:`\tilde W^T S` cross terms cancel and,
-with :math:`\delta_i\varepsilon_i - u_i\delta_i\tanh(u_i\delta_i/\varpi) \le 0.2785\,\varpi` for
-:math:`u_i \ge |\varepsilon_i|` (47),
-
-.. math::
-
-    \dot V \le -2k_c V_1 - \delta^T K_\tau\delta - \tfrac{K_s}{2}\|\tilde W\|^2
-              + \tfrac{K_s}{2}\|W^*\|^2 + 0.2785\,n\varpi \le -\eta V + \sigma,               \tag{48-50}
-
-so :math:`V` and hence :math:`V_1` stay bounded and every :math:`e_i` stays inside the envelope.
-
-Where the paper slips (and this module follows the mathematics):
-
-* :math:`\alpha = \dot q_d - L e` needs :math:`L < 0` for :math:`\dot e = \delta + L e` to be stable
-  and for the :math:`(k_2 L - \dot v/v)` term of (39) to be negative; we write :math:`\Lambda = -L > \kappa`.
-* (32) prints :math:`+K_\tau(\alpha - \dot q) - g(\bar S)`; substituted in (31) that gives
-  :math:`M\dot\delta = \dots - K_\tau\delta + \hat W^T\bar S`, yet (34) prints
-  :math:`+K_\tau(\alpha - \dot q) - g(\bar S)`.  (42) needs :math:`-K_\tau\delta^T\delta` and
-  :math:`-\delta^T \hat W^T \bar S`, i.e. :math:`+K_\tau\delta` and :math:`+\hat W^T S` in the torque,
-  as here.  (33) also has :math:`-G(q_d) - G(q)` for :math:`G(q) - \hat G(q_d)`.
-* (42)-(46) keep :math:`F^T\delta` as a residual; it only cancels if :math:`F` enters (32), as here.
-* (44) puts :math:`u\tanh(u\delta/\varpi)` inside the weight update, where (47) cannot bound it (it
-  multiplies the unknown :math:`\tilde W`).  It belongs in the torque, as :math:`\tau_r`.
-
-The NN input is the plan, :math:`z = (q_d, \dot q_d)` (desired-trajectory-based NN, as in deterministic
-learning): :math:`Y` is learned along the reference orbit, and :math:`S(z(t))` together with
-:math:`\hat M(q_d), \hat C(q_d, \dot q_d), \hat G(q_d)` is computed for the whole plan before the loop.
-
-Discrete implementation (1 kHz): explicit Euler for (44); :math:`\Gamma_s` = ``gamma`` divided by the
-mean :math:`\|S\|^2` along the plan (one gain for any centre layout); features below ``s_min`` count
-as zero so a step touches only the active centres; the leakage is kept exact for *all* weights by
-storing :math:`\hat W = c\,U` with a scalar :math:`c` (see :func:`_nn_step`); :math:`F` is clipped
-at ``xi_max`` of the envelope, since a sampled loop cannot realise an unbounded stiffness.
+with :math:`\hat M, \hat C, \hat G` of a nominal model, :math:`F` the barrier feedback (43) of
+:mod:`idmp.control.envelope`, :math:`\tau_r = u \tanh(u\delta/\varpi)` the robust term of (47) and
+:math:`z = (q_d, \dot q_d)` the plan.  ``docs/controller.md`` derives the closed loop and the
+Lyapunov bound (34)-(50), lists where the paper's printed equations slip, and describes the
+discrete implementation (explicit Euler at 1 kHz, :math:`\hat W = c\,U` for an exact O(1) leakage,
+``F`` clipped at ``xi_max``).
 
 Layout: a functional core (``*_torque`` functions and :func:`nn_step`, compiled when numba is present)
 and thin classes that precompute the plan terms in :meth:`Controller.prepare` and expose
@@ -83,6 +26,7 @@ and thin classes that precompute the plan terms in :meth:`Controller.prepare` an
 
 from __future__ import annotations
 
+import enum
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -93,6 +37,16 @@ from numpy.typing import ArrayLike
 from idmp.control._jit import maybe_njit, specialised
 from idmp.control.envelope import Envelope, barrier_core
 from idmp.control.rbf import IncrementalRBF
+from idmp.validation import keyword_default
+
+
+class ControllerKind(str, enum.Enum):
+    """The controllers of this module, by the name :func:`make_controller` takes."""
+
+    pd = "pd"
+    computed_torque = "computed_torque"
+    adaptive_nn = "adaptive_nn"
+    incremental_nn = "incremental_nn"
 
 
 class DynamicsModel(Protocol):
@@ -300,7 +254,7 @@ class PDController(Controller):
         Add ``G^(q_d)`` of the nominal model. Default True (without it PD fights gravity alone).
     """
 
-    name = "pd"
+    name = ControllerKind.pd.value
 
     def __init__(self, kp: ArrayLike = 3.0, kd: ArrayLike = 0.1, gravity_compensation: bool = True):
         self.kp = np.asarray(kp, dtype=float)
@@ -327,7 +281,7 @@ class ComputedTorqueController(Controller):
         ``2 zeta omega_n`` (1/s). Default 100 (critically damped).
     """
 
-    name = "computed_torque"
+    name = ControllerKind.computed_torque.value
 
     def __init__(self, kp: ArrayLike = 2500.0, kd: ArrayLike = 100.0):
         self.kp = np.asarray(kp, dtype=float)
@@ -343,7 +297,7 @@ class ComputedTorqueController(Controller):
 
 @dataclass
 class NNGains:
-    """Gains of law (32)/(44); every one is a documented parameter (conf/controller/).
+    """Gains of law (32)/(44) (see ``docs/controller.md``).
 
     Attributes
     ----------
@@ -369,7 +323,8 @@ class NNGains:
     widths : (2n,)
         RBF widths for ``z = (q_d, q_d')``: rad then rad/s. Default 0.05 rad, 0.25 rad/s.
     add_radius : float
-        New centre where the plan is farther than this many widths from all centres. Default 1.0.
+        New centre where the plan is farther than this many widths from all centres. Default: that
+        of :class:`~idmp.control.rbf.IncrementalRBF` (1.0).
     normalise_gamma : bool
         Use ``Gamma_s = gamma / mean_t |S(z_d(t))|^2``: the adaptation loop's gain is
         ``Gamma_s |S|^2 / M``, so normalising by the feature energy along the plan lets one ``gamma``
@@ -389,7 +344,7 @@ class NNGains:
     robust_u: ArrayLike = 0.02
     robust_varpi: float = 0.01
     widths: ArrayLike = field(default_factory=lambda: [0.05] * 3 + [0.25] * 3)
-    add_radius: float = 1.0
+    add_radius: float = keyword_default(IncrementalRBF, "add_radius")
     normalise_gamma: bool = True
     s_min: float = 1e-6
 
@@ -413,7 +368,7 @@ class AdaptiveNNController(Controller):
         Lattice points per dimension when no network is given. Default 3 (729 centres for 6-D ``z``).
     """
 
-    name = "adaptive_nn"
+    name = ControllerKind.adaptive_nn.value
 
     def __init__(
         self,
@@ -495,7 +450,7 @@ class IncrementalNNController(AdaptiveNNController):
     ``network`` to start from them.  Parameters as :class:`AdaptiveNNController` (``n_lattice`` unused).
     """
 
-    name = "incremental_nn"
+    name = ControllerKind.incremental_nn.value
 
     def _update_centres(self, plan: Plan) -> None:
         if self.network is None:
@@ -503,25 +458,26 @@ class IncrementalNNController(AdaptiveNNController):
         self.network.extend(plan.z)
 
 
-CONTROLLERS: dict[str, type[Controller]] = {
-    c.name: c
+#: The controller class of every :class:`ControllerKind`.
+CONTROLLERS: dict[ControllerKind, type[Controller]] = {
+    ControllerKind(c.name): c
     for c in (PDController, ComputedTorqueController, AdaptiveNNController, IncrementalNNController)
 }
 
 
 def make_controller(
-    name: str,
+    name: ControllerKind | str,
     *,
     envelope: dict | None = None,
     gains: dict | None = None,
     network: IncrementalRBF | None = None,
     **params,
 ) -> Controller:
-    """Build a controller from plain configuration values (what ``conf/controller/*.yaml`` holds).
+    """Build a controller from plain configuration values (dicts of numbers, e.g. from a config file).
 
     Parameters
     ----------
-    name : {"pd", "computed_torque", "adaptive_nn", "incremental_nn"}
+    name : ControllerKind or {"pd", "computed_torque", "adaptive_nn", "incremental_nn"}
     envelope : dict, optional
         :class:`~idmp.control.envelope.Envelope` fields (NN controllers).
     gains : dict, optional
@@ -532,9 +488,11 @@ def make_controller(
         Constructor arguments of PD (``kp, kd, gravity_compensation``), computed torque (``kp, kd``)
         or the fixed-centre NN (``n_lattice``).
     """
-    if name not in CONTROLLERS:
-        raise ValueError(f"unknown controller {name!r}; choose from {sorted(CONTROLLERS)}")
-    cls = CONTROLLERS[name]
+    try:
+        cls = CONTROLLERS[ControllerKind(name)]
+    except ValueError:
+        choices = ", ".join(kind.value for kind in ControllerKind)
+        raise ValueError(f"unknown controller {name!r}; choose from {choices}") from None
     if issubclass(cls, AdaptiveNNController):
         return cls(Envelope(**(envelope or {})), NNGains(**(gains or {})), network, **params)
     return cls(**params)

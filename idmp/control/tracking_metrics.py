@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from idmp.validation import keyword_default
+
 
 def joint_rms(e: ArrayLike) -> np.ndarray:
     """RMS of each joint's error over time, (T, n) -> (n,)."""
@@ -55,9 +57,9 @@ def tracking_summary(
     upper: ArrayLike,
     x: ArrayLike,
     x_ref: ArrayLike,
-    window: float = 1.0,
+    window: float = keyword_default(first_window_error, "window"),
 ) -> dict[str, float]:
-    """All of the above in one flat dict (units: rad, m, s)."""
+    """All of the above in one flat dict (units: rad, m, s); ``window`` as :func:`first_window_error`."""
     out: dict[str, float] = {}
     for i, (r, m) in enumerate(zip(joint_rms(e), joint_max(e))):
         out[f"joint{i}_rms"], out[f"joint{i}_max"] = float(r), float(m)
