@@ -3,7 +3,7 @@
 Run ``python bench/bench_ingest.py [--data data/] [--repeat 3]``.  Prints
 
 * the wall time of ingest + align of all 30 LASA shapes x 7 demonstrations (target < 10 s);
-* messages per second of ``pipeline.mcap_io.read_log`` (fast PoseStamped path, and with
+* messages per second of ``pipeline.logs.reader.read_log`` (fast PoseStamped path, and with
   ``pose_decoder="generic"``) beside mcap-ros2-support's generic decoder
   (``make_reader(..., decoder_factories=[DecoderFactory()])``, CRC validation on, as ours) and
   ``mcap_ros2.reader.read_ros2_messages``, over the same files in the same run, and the ratios.
@@ -22,9 +22,10 @@ from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.reader import read_ros2_messages
 from tqdm import tqdm
 
-from pipeline.mcap_io import expand_files, read_log
+from pipeline.logs.reader import read_log
 from pipeline.preprocess import AlignParams, align
 from pipeline.segment import segment
+from pipeline.stages.ingest import expand_files
 
 
 def _best(fn, repeat: int) -> tuple[float, object]:

@@ -28,7 +28,8 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.io import loadmat
 
-from pipeline.mcap_io import HapticLog, Topics, write_log
+from pipeline.logs.haptic_log import HapticLog, Topics
+from pipeline.logs.writer import write_log
 from pipeline.obstacle_geometry import OBSTACLE, ObstacleTask
 
 __all__ = [

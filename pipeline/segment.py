@@ -22,7 +22,7 @@ import numpy as np
 from scipy.ndimage import uniform_filter1d
 
 from pipeline.errors import DataError
-from pipeline.mcap_io import HapticLog
+from pipeline.logs.haptic_log import HapticLog
 
 __all__ = ["Demonstration", "segment", "button_intervals", "onset_intervals"]
 

@@ -6,14 +6,18 @@ import struct
 from pathlib import Path
 
 import numpy as np
+from numpy.testing import assert_allclose, assert_array_equal
 
-from pipeline.mcap_io import HapticLog
+from pipeline.logs.haptic_log import HapticLog, Topics
+from pipeline.logs.writer import write_log
 
 T0 = 1_700_000_000_000_000_000
 REPO = Path(__file__).resolve().parents[1]
 
 
-def synthetic_log(n: int = 1500, rate: float = 1000.0, *, seed: int = 0, force: bool = True, joints: bool = True) -> HapticLog:
+def synthetic_log(
+    n: int = 1500, rate: float = 1000.0, *, seed: int = 0, force: bool = True, joints: bool = True
+) -> HapticLog:
     """A log with every field filled: smooth motion plus noise, two button presses."""
     rng = np.random.default_rng(seed)
     t = np.arange(n) / rate
@@ -26,6 +30,30 @@ def synthetic_log(n: int = 1500, rate: float = 1000.0, *, seed: int = 0, force: 
         button_t=np.array([0.1, 0.6, 0.8, 1.3]), button_pressed=np.array([True, False, True, False]),
         topics_found={}, time_origin_ns=T0,
     )
+
+
+#: Every topic the writer can fill: pose, button, wrench and joints.
+ALL_TOPICS = Topics(wrench="/phantom/wrench", joints="/phantom/joint_states")
+
+
+def write_cdr_file(path: Path) -> Path:
+    """``path`` made a CDR log of :func:`synthetic_log` on :data:`ALL_TOPICS` (the tests' good file)."""
+    write_log(path, synthetic_log(), ALL_TOPICS)
+    return path
+
+
+def assert_same_log(a: HapticLog, b: HapticLog, *, force: bool = True, joints: bool = True) -> None:
+    """``b`` has ``a``'s samples: times to 1e-12 s, positions (and force, joints) exactly."""
+    assert_allclose(a.t, b.t, rtol=0, atol=1e-12)
+    assert_array_equal(a.position, b.position)
+    assert_allclose(a.button_t, b.button_t, rtol=0, atol=1e-12)
+    assert_array_equal(a.button_pressed, b.button_pressed)
+    assert a.time_origin_ns == b.time_origin_ns
+    if force:
+        assert_array_equal(a.force, b.force)
+    if joints:
+        assert_array_equal(a.joints, b.joints)
+        assert a.joint_names == b.joint_names
 
 
 def record_offsets(raw: bytes) -> list[tuple[int, int, int]]:

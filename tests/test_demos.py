@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from pipeline import demos
-from pipeline.mcap_io import read_log
+from pipeline.logs.reader import read_log
 from pipeline.obstacle_geometry import OBSTACLE, obstacle_boxes
 from pipeline.preprocess import AlignParams, align
 from pipeline.segment import segment

@@ -9,11 +9,12 @@ from scipy.interpolate import CubicSpline
 
 from pipeline.demos import lasa_log
 from pipeline.errors import DataError
-from pipeline.mcap_io import read_log, write_log
+from pipeline.logs.reader import read_log
+from pipeline.logs.writer import write_log
 from pipeline.preprocess import AlignedDemo, AlignParams, align, align_styles, rotation_between
 from pipeline.segment import Demonstration, segment
 
-from ._data_helpers import motion_profile
+from ._data_helpers import motion_profile, synthetic_log
 
 A, W = 0.03, 2 * np.pi  # a 1 Hz sine of 3 cm
 
@@ -114,8 +115,6 @@ def test_duplicated_stamps_dropped():
 
 
 def test_nan_in_a_log_is_refused_naming_the_file(tmp_path):
-    from ._data_helpers import synthetic_log
-
     log = synthetic_log(force=False, joints=False)
     log.position[300, 0] = np.nan  # a device fault, written and read back as NaN
     write_log(tmp_path / "fault.mcap", log)

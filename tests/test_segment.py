@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 
 from pipeline.demos import lasa_log
 from pipeline.errors import DataError
-from pipeline.mcap_io import HapticLog
+from pipeline.logs.haptic_log import HapticLog
 from pipeline.segment import onset_intervals, segment
 
 from ._data_helpers import T0, motion_profile
