@@ -13,8 +13,10 @@ results (Hydra's ``job.override_dirname`` with ``exclude_keys``), ``default`` wh
 the same command line always lands in the same directory and a later ``stage=...`` call finds the
 artifacts the earlier stages left.
 
-A stage's ``done.json`` carries a *key*: a hash of the config sections the stage and all stages before
-it depend on.  A stage is complete for a config only if its marker exists and its key matches.  This
+A stage's ``done.json`` carries a *key*: a hash of the config sections and of the code (its module and
+every project module it imports, :mod:`pipeline.code_digest`) of the stage and of all stages before it.
+A stage is complete for a config only if its marker exists and its key matches, so a change to a
+stage's code makes its artifacts, and those of every stage after it, out of date instead of reused.  This
 lets ``stage=grow_idmp idmp.max_increments=40`` (a new run directory, because the overrides differ)
 adopt the ingest/align/fit_dmp artifacts of a sibling run directory whose keys match -- they do not
 depend on ``idmp`` -- instead of asking the user to re-run them.
@@ -37,10 +39,21 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import artifacts
+from pipeline.code_digest import code_digest
 
 DONE = "done.json"
 #: Override keys that select what to run or where, not what is computed.
-NON_RESULT_KEYS = ("stage", "run_root", "run_dir", "params_file", "experiment", "adopt", "record", "progress", "threads")
+NON_RESULT_KEYS = (
+    "stage",
+    "run_root",
+    "run_dir",
+    "params_file",
+    "experiment",
+    "adopt",
+    "record",
+    "progress",
+    "threads",
+)
 _MAX_NAME = 80
 
 
@@ -82,6 +95,8 @@ class StageSpec:
     name: str
     needs: tuple[str, ...]
     sections: tuple[str, ...]
+    #: the stage's module (e.g. ``"pipeline.stages.align"``), whose code is part of the key; "" for none
+    module: str = ""
 
 
 def _section_digest(cfg: DictConfig, sections: Sequence[str]) -> dict[str, Any]:
@@ -89,7 +104,7 @@ def _section_digest(cfg: DictConfig, sections: Sequence[str]) -> dict[str, Any]:
 
 
 def stage_keys(cfg: DictConfig, specs: Sequence[StageSpec]) -> dict[str, str]:
-    """Key of every stage: hash of its own config sections and the keys of the stages it needs."""
+    """Key of every stage: hash of its config sections, its code and the keys of the stages it needs."""
     keys: dict[str, str] = {}
     for spec in specs:
         payload = {
@@ -97,6 +112,8 @@ def stage_keys(cfg: DictConfig, specs: Sequence[StageSpec]) -> dict[str, str]:
             "config": _section_digest(cfg, spec.sections),
             "needs": {n: keys[n] for n in spec.needs},
         }
+        if spec.module:
+            payload["code"] = code_digest(spec.module)
         keys[spec.name] = hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
     return keys
 
@@ -163,6 +180,8 @@ class RunDir:
                 "stage": name,
                 "key": self.keys[name],
                 "needs": {n: self.keys[n] for n in self.specs[name].needs},
+                # the code part of the key, so that a person can see why a stage is out of date
+                "code": code_digest(self.specs[name].module) if self.specs[name].module else None,
                 "finished_unix": time.time(),
                 "duration_s": time.time() - started,
                 "outputs": sorted(os.path.relpath(p, self.stage_dir(name)) for p in outputs),
@@ -191,8 +210,8 @@ class RunDir:
             first = missing[0]
             listed = ",".join(missing)
             raise MissingInputError(
-                f"stage '{name}' needs the artifacts of stage '{first}', which are missing or out of "
-                f"date for this configuration in {self.path}.\n"
+                f"stage '{name}' needs the artifacts of stage '{first}', which are missing or out of date "
+                f"(config or code changed) for this configuration in {self.path}.\n"
                 f"Run stage '{first}' first, with the same overrides: "
                 f"python -m pipeline 'stage=[{listed}]' ...  (or stage=all)"
             )
@@ -211,7 +230,8 @@ class RunDir:
         """Copy (hard-link where possible) a complete stage directory into this run directory.
 
         Copied into a temporary directory first and renamed, so a crash leaves no half-adopted stage.
-        Artifacts are only ever replaced by ``os.replace``, never modified in place, so sharing inodes is safe.
+        Artifacts are only ever replaced by ``os.replace``, never modified in place, so sharing inodes is
+        safe.
         """
         target = self.stage_dir(need)
         self.path.mkdir(parents=True, exist_ok=True)

@@ -150,20 +150,6 @@ jacobian_transpose_kernel = maybe_njit(_jt_f)
 """Compiled :func:`_jt_f` for the control loop (same source)."""
 
 
-def jacobian_transpose_times(
-    q: np.ndarray, f: tuple[float, float, float], g: ArmGeometry | np.ndarray, scale: float = 1.0
-) -> np.ndarray:
-    """``scale J(q)^T f`` for one configuration.
-
-    Called once per control step when the pen is in contact (``tau_e = J^T F_e``, (31)), where numpy's
-    per-call overhead on 3-vectors would cost more than the arithmetic; compiled when numba is present.
-    ``g`` may be the geometry or, in the loop, its precomputed ``lengths`` array ``(l1, l2, lp)``.
-    """
-    lengths = g if isinstance(g, np.ndarray) else np.array([g.l1, g.l2, g.lp])
-    return jacobian_transpose_kernel(np.asarray(q, dtype=float), (float(f[0]), float(f[1]), float(f[2])),
-                          float(scale), lengths)
-
-
 class UnreachableError(ValueError):
     """A planned point the arm cannot reach; ``index`` and ``point`` (base frame) say which."""
 
