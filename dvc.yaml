@@ -1,137 +1,360 @@
-# The pipeline as DVC stages.  Every stage runs the Hydra app on the composed params.yaml
-# (params_file=params.yaml), in one fixed run directory (run_dir=runs/dvc):
+# Written by `python -m pipeline.dvc_stages` from the stage registry (pipeline/registry.py): do not edit.
+# Every stage runs the Hydra app on the composed params.yaml (params_file=params.yaml), in one fixed run
+# directory (run_dir=runs/dvc):
 #   dvc repro                                   # runs what is out of date
 #   dvc exp run -S idmp.max_increments=20       # DVC recomposes conf/ into params.yaml, then repro
 # `dvc exp run -S` writes params.yaml only with Hydra composition enabled in .dvc/config:
 #   dvc config hydra.enabled true               # config_dir conf, config_name config (the defaults)
 # The schema (pipeline/config.py) reaches DVC's composition through hydra_plugins/idmp_pipeline.
 vars:
-  - run: runs/dvc
-  - app: python -m pipeline params_file=params.yaml run_dir=runs/dvc progress=false
-
+- run: runs/dvc
+- app: python -m pipeline params_file=params.yaml run_dir=runs/dvc progress=false
 stages:
   demos:
-    # data/ is committed to git; regenerating it is deterministic and offline, so the outputs are
-    # not cached (cache: false) -- DVC only checks they match what the generator writes.
     cmd: python -m pipeline.demos --out data
     deps:
-      - pipeline/demos.py
-      - pipeline/mcap_io.py
-      - pipeline/obstacle_geometry.py
+    - pipeline/__init__.py
+    - pipeline/demos.py
+    - pipeline/errors.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/cdr.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/logs/json_codec.py
+    - pipeline/logs/scan.py
+    - pipeline/logs/writer.py
+    - pipeline/obstacle_geometry.py
     outs:
-      - data/lasa:
-          cache: false
-      - data/letters:
-          cache: false
-      - data/obstacle:
-          cache: false
-      - data/json_example:
-          cache: false
-
+    - data/lasa:
+        cache: false
+    - data/letters:
+        cache: false
+    - data/obstacle:
+        cache: false
+    - data/json_example:
+        cache: false
   ingest:
     cmd: ${app} stage=ingest
     deps:
-      - data/lasa
-      - data/letters
-      - data/obstacle
-      - pipeline/stages/ingest.py
-      - pipeline/mcap_io.py
-      - pipeline/segment.py
+    - data/lasa
+    - data/letters
+    - data/obstacle
+    - pipeline/__init__.py
+    - pipeline/artifacts.py
+    - pipeline/contracts/__init__.py
+    - pipeline/contracts/demos.py
+    - pipeline/contracts/stage.py
+    - pipeline/errors.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/cdr.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/logs/json_codec.py
+    - pipeline/logs/reader.py
+    - pipeline/logs/scan.py
+    - pipeline/progress.py
+    - pipeline/recording.py
+    - pipeline/segment.py
+    - pipeline/stages/__init__.py
+    - pipeline/stages/ingest.py
     params:
-      - data
+    - data
     outs:
-      - ${run}/ingest
-
+    - ${run}/ingest
   align:
     cmd: ${app} stage=align
     deps:
-      - ${run}/ingest
-      - pipeline/stages/align.py
-      - pipeline/preprocess.py
+    - ${run}/ingest
+    - pipeline/__init__.py
+    - pipeline/artifacts.py
+    - pipeline/contracts/__init__.py
+    - pipeline/contracts/demos.py
+    - pipeline/contracts/plan.py
+    - pipeline/contracts/stage.py
+    - pipeline/errors.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/preprocess.py
+    - pipeline/progress.py
+    - pipeline/recording.py
+    - pipeline/segment.py
+    - pipeline/stages/__init__.py
+    - pipeline/stages/align.py
     params:
-      - align
-      - exp
+    - align
+    - exp
     outs:
-      - ${run}/align
-
+    - ${run}/align
   fit_dmp:
     cmd: ${app} stage=fit_dmp
     deps:
-      - ${run}/align
-      - pipeline/stages/fit_dmp.py
-      - idmp
+    - ${run}/align
+    - idmp/__init__.py
+    - idmp/basis.py
+    - idmp/dmp.py
+    - idmp/dmp_plus.py
+    - idmp/greville.py
+    - idmp/idmp.py
+    - idmp/integrate.py
+    - idmp/persistence.py
+    - idmp/phase.py
+    - idmp/primitive.py
+    - idmp/scaling.py
+    - idmp/transition.py
+    - idmp/validation.py
+    - pipeline/__init__.py
+    - pipeline/artifacts.py
+    - pipeline/contracts/__init__.py
+    - pipeline/contracts/models.py
+    - pipeline/contracts/plan.py
+    - pipeline/contracts/rollouts.py
+    - pipeline/contracts/stage.py
+    - pipeline/errors.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/model_factory.py
+    - pipeline/preprocess.py
+    - pipeline/progress.py
+    - pipeline/recording.py
+    - pipeline/segment.py
+    - pipeline/stages/__init__.py
+    - pipeline/stages/fit_dmp.py
     params:
-      - dmp
+    - dmp
     outs:
-      - ${run}/fit_dmp
-
+    - ${run}/fit_dmp
   grow_idmp:
     cmd: ${app} stage=grow_idmp
     deps:
-      - ${run}/align
-      - ${run}/fit_dmp
-      - pipeline/stages/grow_idmp.py
-      - idmp
+    - ${run}/align
+    - ${run}/fit_dmp
+    - idmp/__init__.py
+    - idmp/basis.py
+    - idmp/dmp.py
+    - idmp/dmp_plus.py
+    - idmp/greville.py
+    - idmp/idmp.py
+    - idmp/integrate.py
+    - idmp/persistence.py
+    - idmp/phase.py
+    - idmp/primitive.py
+    - idmp/scaling.py
+    - idmp/transition.py
+    - idmp/validation.py
+    - pipeline/__init__.py
+    - pipeline/artifacts.py
+    - pipeline/contracts/__init__.py
+    - pipeline/contracts/blends.py
+    - pipeline/contracts/models.py
+    - pipeline/contracts/plan.py
+    - pipeline/contracts/rollouts.py
+    - pipeline/contracts/stage.py
+    - pipeline/errors.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/model_factory.py
+    - pipeline/preprocess.py
+    - pipeline/progress.py
+    - pipeline/recording.py
+    - pipeline/segment.py
+    - pipeline/stages/__init__.py
+    - pipeline/stages/grow_idmp.py
     params:
-      - idmp
+    - idmp
     outs:
-      - ${run}/grow_idmp
-
+    - ${run}/grow_idmp
   simulate:
     cmd: ${app} stage=simulate
     deps:
-      - ${run}/align
-      - ${run}/fit_dmp
-      - ${run}/grow_idmp
-      - pipeline/stages/simulate.py
-      - pipeline/sim
-      - pipeline/obstacle_geometry.py
-      - idmp
+    - ${run}/align
+    - ${run}/fit_dmp
+    - ${run}/grow_idmp
+    - idmp/__init__.py
+    - idmp/basis.py
+    - idmp/control/__init__.py
+    - idmp/control/_jit.py
+    - idmp/control/controllers.py
+    - idmp/control/envelope.py
+    - idmp/control/rbf.py
+    - idmp/control/tracking_metrics.py
+    - idmp/dmp.py
+    - idmp/dmp_plus.py
+    - idmp/greville.py
+    - idmp/idmp.py
+    - idmp/integrate.py
+    - idmp/persistence.py
+    - idmp/phase.py
+    - idmp/primitive.py
+    - idmp/scaling.py
+    - idmp/transition.py
+    - idmp/validation.py
+    - pipeline/__init__.py
+    - pipeline/artifacts.py
+    - pipeline/contracts/__init__.py
+    - pipeline/contracts/models.py
+    - pipeline/contracts/plan.py
+    - pipeline/contracts/rollouts.py
+    - pipeline/contracts/runs.py
+    - pipeline/contracts/stage.py
+    - pipeline/errors.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/obstacle_geometry.py
+    - pipeline/preprocess.py
+    - pipeline/progress.py
+    - pipeline/recording.py
+    - pipeline/segment.py
+    - pipeline/sim/__init__.py
+    - pipeline/sim/arm.py
+    - pipeline/sim/execute.py
+    - pipeline/sim/kinematics.py
+    - pipeline/sim/phantom.urdf
+    - pipeline/sim/placement.py
+    - pipeline/sim/plan_cache.py
+    - pipeline/sim/scenes.py
+    - pipeline/sim/structure.py
+    - pipeline/stages/__init__.py
+    - pipeline/stages/simulate.py
     params:
-      - controller
-      - sim
+    - controller
+    - sim
     outs:
-      - ${run}/simulate
-
+    - ${run}/simulate
   score:
     cmd: ${app} stage=score
     deps:
-      - ${run}/align
-      - ${run}/fit_dmp
-      - ${run}/grow_idmp
-      - ${run}/simulate
-      - pipeline/stages/score.py
-      - pipeline/sim/scoring.py
-      - pipeline/checks.py
-      - idmp
+    - ${run}/align
+    - ${run}/fit_dmp
+    - ${run}/grow_idmp
+    - ${run}/simulate
+    - idmp/__init__.py
+    - idmp/basis.py
+    - idmp/control/__init__.py
+    - idmp/control/_jit.py
+    - idmp/control/controllers.py
+    - idmp/control/envelope.py
+    - idmp/control/rbf.py
+    - idmp/control/tracking_metrics.py
+    - idmp/dmp.py
+    - idmp/dmp_plus.py
+    - idmp/greville.py
+    - idmp/idmp.py
+    - idmp/integrate.py
+    - idmp/metrics.py
+    - idmp/persistence.py
+    - idmp/phase.py
+    - idmp/primitive.py
+    - idmp/scaling.py
+    - idmp/transition.py
+    - idmp/validation.py
+    - pipeline/__init__.py
+    - pipeline/artifacts.py
+    - pipeline/checks.py
+    - pipeline/contracts/__init__.py
+    - pipeline/contracts/blends.py
+    - pipeline/contracts/models.py
+    - pipeline/contracts/obstacle.py
+    - pipeline/contracts/plan.py
+    - pipeline/contracts/rollouts.py
+    - pipeline/contracts/runs.py
+    - pipeline/contracts/scores.py
+    - pipeline/contracts/stage.py
+    - pipeline/errors.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/model_factory.py
+    - pipeline/obstacle_geometry.py
+    - pipeline/preprocess.py
+    - pipeline/segment.py
+    - pipeline/sim/__init__.py
+    - pipeline/sim/arm.py
+    - pipeline/sim/execute.py
+    - pipeline/sim/kinematics.py
+    - pipeline/sim/phantom.urdf
+    - pipeline/sim/placement.py
+    - pipeline/sim/scenes.py
+    - pipeline/sim/scoring.py
+    - pipeline/sim/structure.py
+    - pipeline/stages/__init__.py
+    - pipeline/stages/score.py
     outs:
-      - ${run}/score
-      - ${run}/scores.csv:
-          cache: false
+    - ${run}/score
+    - ${run}/scores.csv:
+        cache: false
     metrics:
-      - ${run}/metrics.json:
-          cache: false
-
+    - ${run}/metrics.json:
+        cache: false
   report:
     cmd: ${app} stage=report
     deps:
-      - ${run}/align
-      - ${run}/fit_dmp
-      - ${run}/grow_idmp
-      - ${run}/simulate
-      - ${run}/score
-      - pipeline/stages/report.py
-      - pipeline/report.py
-      - pipeline/checks.py
-      - pipeline/figures
+    - ${run}/align
+    - ${run}/fit_dmp
+    - ${run}/grow_idmp
+    - ${run}/simulate
+    - ${run}/score
+    - idmp/__init__.py
+    - idmp/basis.py
+    - idmp/control/__init__.py
+    - idmp/control/_jit.py
+    - idmp/control/controllers.py
+    - idmp/control/envelope.py
+    - idmp/control/rbf.py
+    - idmp/control/tracking_metrics.py
+    - idmp/dmp.py
+    - idmp/dmp_plus.py
+    - idmp/greville.py
+    - idmp/idmp.py
+    - idmp/integrate.py
+    - idmp/persistence.py
+    - idmp/phase.py
+    - idmp/primitive.py
+    - idmp/scaling.py
+    - idmp/transition.py
+    - idmp/validation.py
+    - pipeline/__init__.py
+    - pipeline/artifacts.py
+    - pipeline/contracts/__init__.py
+    - pipeline/contracts/blends.py
+    - pipeline/contracts/claims.py
+    - pipeline/contracts/models.py
+    - pipeline/contracts/obstacle.py
+    - pipeline/contracts/plan.py
+    - pipeline/contracts/report.py
+    - pipeline/contracts/rollouts.py
+    - pipeline/contracts/runs.py
+    - pipeline/contracts/scores.py
+    - pipeline/contracts/stage.py
+    - pipeline/errors.py
+    - pipeline/figures/__init__.py
+    - pipeline/figures/accuracy.py
+    - pipeline/figures/accuracy_summary.py
+    - pipeline/figures/common.py
+    - pipeline/figures/drawing.py
+    - pipeline/figures/growth.py
+    - pipeline/figures/interpolation.py
+    - pipeline/figures/obstacle_growth.py
+    - pipeline/figures/obstacle_targets.py
+    - pipeline/figures/styles.py
+    - pipeline/logs/__init__.py
+    - pipeline/logs/haptic_log.py
+    - pipeline/model_factory.py
+    - pipeline/obstacle_geometry.py
+    - pipeline/preprocess.py
+    - pipeline/report/__init__.py
+    - pipeline/report/accuracy.py
+    - pipeline/report/build.py
+    - pipeline/report/markdown.py
+    - pipeline/report/obstacle.py
+    - pipeline/report/provenance.py
+    - pipeline/report/simulation.py
+    - pipeline/report/styles.py
+    - pipeline/segment.py
+    - pipeline/stages/__init__.py
+    - pipeline/stages/report.py
     params:
-      - exp
+    - exp
     outs:
-      - ${run}/report
-      - ${run}/report.md:
-          cache: false
-
-# Top-level plot definitions (files inside stage outputs): the growth curve of every case.
+    - ${run}/report
+    - ${run}/report.md:
+        cache: false
 plots:
-  - runs/dvc/grow_idmp/errors.csv:
-      x: increment
+- runs/dvc/grow_idmp/errors.csv:
+    x: increment

@@ -18,6 +18,7 @@ exp:
   dmp_plus_solvers:
   - local
   chain: false
+  blocks: {}
 data:
   files:
   - data/lasa/Angle.mcap
@@ -107,10 +108,6 @@ sim:
   include_base: false
   cases:
   - Angle
-  blocks:
-    blocks_1: 1
-    blocks_2: 2
-    blocks_3: 3
   dt: 0.001
   model_error: 0.2
   model_seed: 0

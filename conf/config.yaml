@@ -11,8 +11,7 @@ defaults:
   - experiment: quick
   - _self_
 
-# A stage name, a list (stage=[fit_dmp,grow_idmp]) or "all":
-# ingest, align, fit_dmp, grow_idmp, simulate, score, report.
+# A stage name, a list (stage=[fit_dmp,grow_idmp]) or "all" (the stages of pipeline/registry.py).
 stage: all
 run_root: runs
 
@@ -25,7 +24,7 @@ hydra:
     config:
       override_dirname:
         # Keys that choose what runs or where, not what is computed, do not name the run dir.
-        exclude_keys: [stage, run_root, run_dir, params_file, experiment, adopt, record, progress, threads]
+        exclude_keys: ${non_result_keys:}  # pipeline.rundir.NON_RESULT_KEYS
   run:
     dir: ${run_dir:${run_dir},${run_root},${exp.name},${hydra:job.override_dirname}}
   sweep:

@@ -27,9 +27,8 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from pipeline.contracts.scores import SCORES
 from pipeline.rundir import NON_RESULT_KEYS
-
-SCORES = "scores.csv"
 
 
 def _overrides(variant: Path) -> dict[str, str]:

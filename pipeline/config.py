@@ -11,17 +11,36 @@ through ``hydra_plugins/idmp_pipeline``, which Hydra imports on start-up.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
+import inspect
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
 
+import idmp
+from idmp.control import AdaptiveNNController, ComputedTorqueController, Envelope, NNGains, PDController
+from pipeline.contracts.plan import Kind
+from pipeline.contracts.runs import Controller
 from pipeline.preprocess import AlignParams
+from pipeline.rundir import register_resolvers
 
-#: The project's rerun application id; the run's name is the recording id.
-APP_ID = "idmp"
+
+def library_default(owner: Any, name: str) -> Any:
+    """The library's default of a parameter: a field of a dataclass or a keyword of a constructor.
+
+    The method's defaults are defined once, in :mod:`idmp`; the schema below reads them from there.
+    """
+    if dataclasses.is_dataclass(owner):
+        (f,) = [f for f in dataclasses.fields(owner) if f.name == name]
+        return f.default_factory() if f.default is dataclasses.MISSING else f.default
+    return inspect.signature(owner).parameters[name].default
+
+
+def default(owner: Any, name: str, convert: Any = None) -> Any:
+    """A schema field whose default is the library's (``convert`` turns an array default into a list)."""
+    return field(default_factory=lambda: (convert or (lambda v: v))(library_default(owner, name)))
 
 
 class OnTruncated(str, enum.Enum):
@@ -29,39 +48,6 @@ class OnTruncated(str, enum.Enum):
 
     salvage = "salvage"
     refuse = "refuse"
-
-
-class Placement(str, enum.Enum):
-    time = "time"
-    random = "random"
-
-
-class Scaling(str, enum.Enum):
-    """Forcing-term scaling of (1): printed ``(g - x0)``, none (Pastor 2009), or rotation (Ginesi 2021)."""
-
-    diagonal = "diagonal"
-    none = "none"
-    rotation = "rotation"
-
-
-class Zeta(str, enum.Enum):
-    """Activation of the incremental nodes eta_j (11); both keep eta > 0."""
-
-    logistic = "logistic"
-    softplus = "softplus"
-
-
-class Kind(str, enum.Enum):
-    """What an experiment fits and grows towards.
-
-    self: per case, DMP/DMP+ on one demonstration and IDMP grown towards the same one (experiment 1).
-    styles: one DMP on ``exp.base``, one multi-style IDMP towards all ``exp.targets`` (experiment 2).
-    transfer: one DMP on ``exp.base``, one single-style IDMP per target (experiment 3).
-    """
-
-    self = "self"
-    styles = "styles"
-    transfer = "transfer"
 
 
 @dataclass
@@ -99,32 +85,29 @@ AlignConfig = AlignParams
 
 @dataclass
 class DMPConfig:
-    """Hyper-parameters of the DMP (1)-(5) and of DMP+."""
+    """Hyper-parameters of the DMP (1)-(5) and of DMP+ (:class:`idmp.DMP`, :class:`idmp.DMPPlus`)."""
 
-    n_kernels: int = 20
-    K: float = 156.25
-    D: float = 25.0
-    o: float = 4.6
-    placement: Placement = Placement.time
-    # Kernel width from the overlap of neighbouring kernels (h_i = -log(overlap) / (c_{i+1} - c_i)^2).
-    overlap: float = 0.5
-    scaling: Scaling = Scaling.diagonal
-    seed: int = 0
-    # DMP+ kernel truncation k_t: kernels are zero where h (s - c)^2 > k_t^2.
-    truncation: float = 3.0
+    n_kernels: int = default(idmp.DMP, "n_kernels")
+    K: float = default(idmp.DMP, "K")
+    D: float = default(idmp.DMP, "D")
+    o: float = default(idmp.DMP, "o")
+    placement: idmp.Placement = default(idmp.DMP, "placement", idmp.Placement)
+    overlap: float = default(idmp.DMP, "overlap")
+    scaling: idmp.Scaling = default(idmp.DMP, "scaling", idmp.Scaling)
+    seed: int = default(idmp.DMP, "seed")
+    truncation: float = default(idmp.DMPPlus, "truncation")
 
 
 @dataclass
 class IDMPConfig:
-    """Growth of the incremental DMP, Algorithm 1."""
+    """Growth of the incremental DMP, Algorithm 1 (:class:`idmp.IDMP`)."""
 
-    max_increments: int = 30
+    max_increments: int = default(idmp.IDMP, "max_increments")
     # Stop when e = sum |x - x^N| < tol; null grows to max_increments.
-    tol: Optional[float] = None
-    zeta: Zeta = Zeta.logistic
-    # Scale of the random W_e, beta_e of the incremental nodes (11).
-    feature_scale: float = 1.0
-    seed: int = 0
+    tol: Optional[float] = default(idmp.IDMP, "tol")
+    zeta: idmp.Zeta = default(idmp.IDMP, "zeta", idmp.Zeta)
+    feature_scale: float = default(idmp.IDMP, "feature_scale")
+    seed: int = default(idmp.IDMP, "seed")
 
 
 @dataclass
@@ -146,13 +129,19 @@ class ExperimentConfig:
     n_kernels: list[int] = field(default_factory=list)
     # kernel placements -- "time" gives methods dmp/dmp_plus/idmp/dmp_equal_params, any other placement p
     # the same methods suffixed "_<p>" (dmp_random, ...); empty: dmp.placement alone;
-    placements: list[str] = field(default_factory=list)
+    placements: list[idmp.Placement] = field(default_factory=list)
     # DMP+ solvers -- "local" (the DMP+ paper's per-kernel LWR) is method dmp_plus, "global" (one least
     # squares) dmp_plus_global.  The plan (align's tasks.json) carries all three to the later stages.
-    dmp_plus_solvers: list[str] = field(default_factory=lambda: ["local"])
+    dmp_plus_solvers: list[idmp.Solver] = field(default_factory=lambda: [idmp.Solver.local])
     # kind=transfer: grow the targets in order, each skill continuing from the previous one's increments
     # (1 -> 2 -> 3 blocks, as the paper's Figure 8b), instead of each from the base DMP.
     chain: bool = False
+    # Obstacle height (cubes) of each case's scene (experiment 3); a case not named has no obstacle.
+    blocks: dict[str, int] = field(default_factory=dict)
+
+
+def _floats(v: Any) -> Any:
+    return [float(x) for x in v] if isinstance(v, (list, tuple)) else float(v)
 
 
 @dataclass
@@ -160,59 +149,49 @@ class EnvelopeConfig:
     """Performance envelope ``-k1 v(t) <= e <= k2 v(t)``, ``v = (v0 - vinf) exp(-kappa t) + vinf`` (rad);
     fields of :class:`idmp.control.Envelope`."""
 
-    v0: float = 0.02
-    vinf: float = 0.005
-    kappa: float = 2.0
-    k1: float = 1.0
-    k2: float = 1.0
+    v0: float = default(Envelope, "v0")
+    vinf: float = default(Envelope, "vinf")
+    kappa: float = default(Envelope, "kappa")
+    k1: float = default(Envelope, "k1", _floats)
+    k2: float = default(Envelope, "k2", _floats)
 
 
 @dataclass
 class NNGainsConfig:
     """Gains of law (32) and update (44); fields of :class:`idmp.control.NNGains` (see its docstring)."""
 
-    Lambda: float = 30.0
-    K_tau: float = 0.1
-    k_b: float = 5e-5
-    xi_max: float = 0.95
-    gamma: float = 20.0
-    k_s: float = 1e-3
-    robust_u: float = 0.02
-    robust_varpi: float = 0.01
+    Lambda: float = default(NNGains, "Lambda", _floats)
+    K_tau: float = default(NNGains, "K_tau", _floats)
+    k_b: float = default(NNGains, "k_b")
+    xi_max: float = default(NNGains, "xi_max")
+    gamma: float = default(NNGains, "gamma")
+    k_s: float = default(NNGains, "k_s")
+    robust_u: float = default(NNGains, "robust_u", _floats)
+    robust_varpi: float = default(NNGains, "robust_varpi")
     # Gaussian widths per input of z = (q_d, q_d'): rad for q_d, rad/s for q_d'.
-    widths: list[float] = field(default_factory=lambda: [0.05, 0.05, 0.05, 0.25, 0.25, 0.25])
-    add_radius: float = 1.0
-    normalise_gamma: bool = True
-    s_min: float = 1e-6
+    widths: list[float] = default(NNGains, "widths", _floats)
+    add_radius: float = default(NNGains, "add_radius")
+    normalise_gamma: bool = default(NNGains, "normalise_gamma")
+    s_min: float = default(NNGains, "s_min")
     # Lattice points per input of the fixed-centre baseline adaptive_nn.
-    n_lattice: int = 3
+    n_lattice: int = default(AdaptiveNNController, "n_lattice")
 
 
 @dataclass
 class PDGainsConfig:
-    """PD with nominal gravity feed-forward: N m/rad, N m s/rad."""
+    """PD with nominal gravity feed-forward: N m/rad, N m s/rad (:class:`idmp.control.PDController`)."""
 
-    kp: float = 3.0
-    kd: float = 0.1
-    gravity_compensation: bool = True
+    kp: float = default(PDController, "kp", _floats)
+    kd: float = default(PDController, "kd", _floats)
+    gravity_compensation: bool = default(PDController, "gravity_compensation")
 
 
 @dataclass
 class ComputedTorqueGainsConfig:
     """Computed torque on the nominal model: omega_n^2 (1/s^2), 2 zeta omega_n (1/s)."""
 
-    kp: float = 2500.0
-    kd: float = 100.0
-
-
-class ControllerMethod(str, enum.Enum):
-    """A controller that executes the skills (see :class:`ControllerConfig`)."""
-
-    pd = "pd"
-    computed_torque = "computed_torque"
-    adaptive_nn = "adaptive_nn"
-    incremental_nn = "incremental_nn"
-    incremental_nn_scratch = "incremental_nn_scratch"
+    kp: float = default(ComputedTorqueController, "kp", _floats)
+    kd: float = default(ComputedTorqueController, "kd", _floats)
 
 
 @dataclass
@@ -225,7 +204,7 @@ class ControllerConfig:
     comparison that shows what reuse buys).
     """
 
-    methods: list[ControllerMethod] = field(default_factory=lambda: list(ControllerMethod))
+    methods: list[Controller] = field(default_factory=lambda: list(Controller))
     envelope: EnvelopeConfig = field(default_factory=EnvelopeConfig)
     nn: NNGainsConfig = field(default_factory=NNGainsConfig)
     pd: PDGainsConfig = field(default_factory=PDGainsConfig)
@@ -282,8 +261,6 @@ class SimConfig:
     include_base: bool = False
     # Cases to execute (null: every task of the experiment); e.g. [Angle].
     cases: Optional[list[str]] = None
-    # Obstacle height (cubes) of each case's scene, for scene=obstacle.
-    blocks: dict[str, int] = field(default_factory=lambda: {"blocks_1": 1, "blocks_2": 2, "blocks_3": 3})
     dt: float = 1e-3
     # Relative error of the nominal model's masses/inertias/COMs, and the seed of its signs.
     model_error: float = 0.2
@@ -339,42 +316,13 @@ METHOD_SECTIONS = ("exp", "data", "align", "dmp", "idmp", "controller", "sim")
 
 
 def register() -> None:
-    """Store the schema nodes; idempotent, so both the app and the Hydra plugin may call it."""
+    """Store the schema nodes and the resolvers ``conf/config.yaml`` uses; idempotent, so both the app
+    and the Hydra plugin may call it."""
     ConfigStore.instance().store(name="pipeline_schema", node=Config)
+    register_resolvers()
 
 
 register()
-
-__all__ = [
-    "APP_ID",
-    "AlignConfig",
-    "Config",
-    "ComputedTorqueGainsConfig",
-    "ContactConfig",
-    "ControllerConfig",
-    "ControllerMethod",
-    "DMPConfig",
-    "EnvelopeConfig",
-    "DataConfig",
-    "ExperimentConfig",
-    "Goals",
-    "IDMPConfig",
-    "Kind",
-    "METHOD_SECTIONS",
-    "MISSING",
-    "NNGainsConfig",
-    "OnTruncated",
-    "PDGainsConfig",
-    "Placement",
-    "PlacementConfig",
-    "Scaling",
-    "SceneKind",
-    "SimConfig",
-    "TopicsConfig",
-    "Zeta",
-    "register",
-]
-
 
 def dump_params(path: str, overrides: list[str] | None = None) -> None:
     """Write the composed default configuration to ``path``, as DVC's Hydra integration does

@@ -1,6 +1,6 @@
 """The rerun recording of a run: ``recording.rrd`` in the run directory.
 
-One application id for the project (:data:`pipeline.config.APP_ID`), the run directory's path as the
+One application id for the project (:data:`APP_ID`), the run directory's path as the
 recording id, so ``rerun runs/**/recording.rrd`` opens every variant side by side without merging them.
 Entity roots, one per stage: ``/ingest /align /dmp /idmp /sim /score``; timelines ``time``
 (seconds, as a duration) and ``increment`` (the IDMP's m).
@@ -8,14 +8,16 @@ Entity roots, one per stage: ``/ingest /align /dmp /idmp /sim /score``; timeline
 Stages may run in separate processes (``stage=grow_idmp`` alone, a DVC stage per process), so the
 recording is not appended to while computing: :func:`write_recording` rebuilds it from the artifacts of
 every complete stage after each call and moves it into place atomically.  It is therefore always
-complete and consistent with the artifacts beside it.
+complete and consistent with the artifacts beside it.  Each stage logs its own entities and declares
+its own tab of the blueprint (:class:`Part`); this module knows no stage.
 """
 
 from __future__ import annotations
 
 import logging
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,11 +26,12 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from pipeline import artifacts
-from pipeline.config import APP_ID
 
 log = logging.getLogger(__name__)
 
 RECORDING = "recording.rrd"
+#: The project's rerun application id; the run directory is the recording id.
+APP_ID = "idmp"
 
 
 def as3d(x: np.ndarray) -> np.ndarray:
@@ -77,46 +80,39 @@ def log_strips_over(rec: rr.RecordingStream, entity: str, timeline: str, index: 
     )
 
 
-#: Stage roots shown as a 3-D view of their traces beside a time-series view: (3-D name, series name).
-_TRACE_VIEWS = {
-    "/idmp": ("idmp rollouts", "idmp error per increment"),
-    "/sim": ("planned vs executed", "pen, joint errors vs envelope, torques, contact force"),
-}
+@dataclass(frozen=True)
+class Part:
+    """What one complete stage contributes to the recording.
+
+    Attributes
+    ----------
+    record : callable
+        ``record(rec)`` logs the stage's entities.
+    view : rerun blueprint container or view
+        The stage's tab.
+    root : str
+        The stage's entity root (``/ingest``, ...).
+    """
+
+    record: Callable[[rr.RecordingStream], None]
+    view: Any
+    root: str
 
 
-def blueprint(roots: Sequence[str]) -> rrb.Blueprint:
-    """One tab per stage root: 3-D views for trajectories, a time-series view for the IDMP error, a
-    time-series view for the scores."""
-    tabs: list[Any] = []
-    for root in roots:
-        name = root.strip("/")
-        if root in _TRACE_VIEWS:
-            spatial, series = _TRACE_VIEWS[root]
-            tabs.append(rrb.Horizontal(rrb.Spatial3DView(origin=root, name=spatial), rrb.TimeSeriesView(origin=root, name=series), name=name))
-        elif root == "/report":
-            from pipeline.report import FIGURE_STEMS  # a 2-D view per figure the report may draw
-
-            tabs.append(rrb.Grid(*[rrb.Spatial2DView(origin=f"{root}/{stem}", name=stem) for stem in FIGURE_STEMS], name=name))
-        elif root == "/score":
-            tabs.append(rrb.Vertical(rrb.BarChartView(origin=root, name="scores"), rrb.TextDocumentView(origin=f"{root}/table"), name=name))
-        else:
-            tabs.append(rrb.Spatial3DView(origin=root, name=name))
-    return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=False)
-
-
-def write_recording(run_dir: Path, recording_id: str, parts: Sequence[tuple[str, Any, Path]], cfg: Any) -> Path:
-    """Rebuild ``run_dir/recording.rrd`` from complete stages ``parts`` = [(root, record_fn, stage_dir)]."""
+def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part]) -> Path:
+    """Rebuild ``run_dir/recording.rrd`` from the parts of the complete stages, one tab each."""
     rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
     target = run_dir / RECORDING
+    blueprint = rrb.Blueprint(rrb.Tabs(*[p.view for p in parts]), collapse_panels=False)
     with artifacts.atomic_path(target) as tmp:
         # The file sink is attached first, so everything logged below is streamed into it.
-        rec.save(os.fspath(tmp), default_blueprint=blueprint([root for root, _, _ in parts]))
-        for _root, record_fn, stage_dir in parts:
-            record_fn(rec, stage_dir, cfg)
+        rec.save(os.fspath(tmp), default_blueprint=blueprint)
+        for part in parts:
+            part.record(rec)
         rec.flush()
         rec.disconnect()  # finalises the file (footer and manifest)
-    log.info("recording: %s (%s)", target, ", ".join(root for root, _, _ in parts) or "empty")
+    log.info("recording: %s (%s)", target, ", ".join(p.root for p in parts) or "empty")
     return target
 
 
-__all__ = ["RECORDING", "as3d", "blueprint", "log_path", "log_series", "log_strips_over", "log_trace", "write_recording"]
+__all__ = ["APP_ID", "RECORDING", "Part", "as3d", "log_path", "log_series", "log_strips_over", "log_trace", "write_recording"]

@@ -86,6 +86,8 @@ def register_resolvers() -> None:
         OmegaConf.register_new_resolver("variant_name", variant_name)
     if not OmegaConf.has_resolver("run_dir"):
         OmegaConf.register_new_resolver("run_dir", resolve_run_dir)
+    if not OmegaConf.has_resolver("non_result_keys"):
+        OmegaConf.register_new_resolver("non_result_keys", lambda: list(NON_RESULT_KEYS))
 
 
 @dataclass(frozen=True)

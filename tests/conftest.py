@@ -92,7 +92,7 @@ class InProcess:
             return compose("config", overrides=[*self.small, f"run_root={self.run_root}", "progress=false", *overrides])
 
     def __call__(self, variant: str, *overrides: str) -> Path:
-        from pipeline.__main__ import execute
+        from pipeline.app import execute
 
         cfg = self.compose(*overrides)
         run_dir = self.run_root / cfg.exp.name / variant

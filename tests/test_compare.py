@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from pipeline import compare
-from pipeline.stages.score import COLUMNS
+from pipeline.contracts.scores import COLUMNS
 
 
 def _variant(sweep: Path, name: str, overrides: list[str], mse: dict[str, float]) -> None:

@@ -12,7 +12,9 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
 import pipeline.config as config
-from pipeline import rundir, stages
+import idmp
+from pipeline import registry, rundir
+from pipeline.contracts.plan import Kind
 from tests.conftest import PY, REPO, env
 
 EXPERIMENTS = ("quick", "accuracy", "letters", "obstacle")
@@ -29,14 +31,14 @@ def test_every_experiment_composes(experiment: str) -> None:
     assert cfg.exp.name == experiment
     assert OmegaConf.get_type(cfg.dmp) is config.DMPConfig
     assert cfg.dmp.n_kernels > 0 and cfg.idmp.max_increments >= 0
-    assert stages.select(cfg.stage) == list(stages.STAGE_NAMES)
+    assert registry.select(cfg.stage) == list(registry.NAMES)
 
 
 def test_presets_say_what_the_paper_did() -> None:
     letters, obstacle = _compose("experiment=letters"), _compose("experiment=obstacle")
-    assert (letters.exp.kind, list(letters.exp.base), sorted(letters.exp.targets)) == (config.Kind.styles, ["a"], ["k", "l", "w", "z"])
-    assert (obstacle.exp.kind, list(obstacle.exp.targets)) == (config.Kind.transfer, ["blocks_2", "blocks_3"])
-    assert obstacle.dmp.scaling != config.Scaling.diagonal  # g_z = x0_z on the obstacle's base plane
+    assert (letters.exp.kind, list(letters.exp.base), sorted(letters.exp.targets)) == (Kind.styles, ["a"], ["k", "l", "w", "z"])
+    assert (obstacle.exp.kind, list(obstacle.exp.targets)) == (Kind.transfer, ["blocks_2", "blocks_3"])
+    assert obstacle.dmp.scaling != idmp.Scaling.diagonal  # g_z = x0_z on the obstacle's base plane
     assert _compose().exp.name == "quick"
 
 
@@ -66,10 +68,10 @@ def test_cli_refuses_a_typo_with_hydras_message() -> None:
 
 
 def test_stage_selection() -> None:
-    assert stages.select("all") == list(stages.STAGE_NAMES)
-    assert stages.select(["grow_idmp", "fit_dmp"]) == ["fit_dmp", "grow_idmp"]  # run order, not typed order
+    assert registry.select("all") == list(registry.NAMES)
+    assert registry.select(["grow_idmp", "fit_dmp"]) == ["fit_dmp", "grow_idmp"]  # run order, not typed order
     with pytest.raises(ValueError, match="unknown stage"):
-        stages.select("fit")
+        registry.select("fit")
 
 
 def test_variant_names_are_stable_and_safe() -> None:
@@ -82,7 +84,7 @@ def test_variant_names_are_stable_and_safe() -> None:
 
 
 def test_stage_keys_follow_the_sections_a_stage_reads() -> None:
-    specs = stages.specs()
+    specs = registry.specs()
     base = rundir.stage_keys(_compose(), specs)
     grown = rundir.stage_keys(_compose("idmp.max_increments=7"), specs)
     assert base["fit_dmp"] == grown["fit_dmp"]  # so stage=grow_idmp idmp...=7 can adopt fit_dmp
@@ -112,12 +114,12 @@ def test_launcher_configs_compose(launcher: str, target: str) -> None:
 def test_run_dirs_of_single_runs_and_sweeps() -> None:
     with initialize_config_dir(str(REPO / "conf"), version_base="1.3"):
         cfg = compose("config", overrides=["dmp.n_kernels=5", "stage=fit_dmp"], return_hydra_config=True)
-    # conf/config.yaml's exclusions and pipeline.compare's notion of "not a parameter" agree
-    assert set(cfg.hydra.job.config.override_dirname.exclude_keys) == set(rundir.NON_RESULT_KEYS)
+    # conf/config.yaml takes its exclusions from rundir (what pipeline.compare calls "not a parameter")
+    assert list(cfg.hydra.job.config.override_dirname.exclude_keys) == list(rundir.NON_RESULT_KEYS)
     assert rundir.resolve_run_dir(None, "runs", "quick", "dmp.n_kernels=5") == "runs/quick/dmp.n_kernels=5"
     assert rundir.resolve_run_dir("runs/dvc", "runs", "quick", "x=1") == "runs/dvc"
 
 
 def test_registry_order_is_the_documented_sequence() -> None:
-    assert [s.name for s in stages.registry()] == list(stages.STAGE_NAMES)
-    assert [s.root for s in stages.registry()] == ["/ingest", "/align", "/dmp", "/idmp", "/sim", "/score", "/report"]
+    assert [s.name for s in registry.STAGES] == list(registry.NAMES)
+    assert [s.root for s in registry.STAGES] == ["/ingest", "/align", "/dmp", "/idmp", "/sim", "/score", "/report"]

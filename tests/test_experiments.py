@@ -66,7 +66,7 @@ def test_a_small_letters_run_passes_the_style_and_interpolation_checks(tmp_path:
     run = InProcess(tmp_path / "runs", ["experiment=letters", f"data.files=[{data_root}/letters/*.mcap]", "align.n_samples=200",
                                         "idmp.max_increments=30", "sim.enabled=false"])
     run_dir = run("default", "stage=all")
-    checks = _rows(run_dir / "report" / "checks.csv")
+    checks = _rows(run_dir / "scores.csv")
     ratios = {r["case"]: float(r["value"]) for r in checks if r["metric"] == "mse_ratio_pct"}
     assert set(ratios) == {"w", "z", "k", "l"}
     assert all(v < 1.0 for v in ratios.values()), ratios

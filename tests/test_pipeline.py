@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from pipeline.rundir import MissingInputError
-from pipeline.stages import STAGE_NAMES
+from pipeline.registry import NAMES as STAGE_NAMES
 from tests.conftest import InProcess, Pipeline
 
 pytestmark = pytest.mark.slow
@@ -93,7 +93,7 @@ def test_an_interrupted_stage_leaves_nothing_a_later_stage_takes_for_complete(in
     def crash(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(grow, "_errors_csv", crash)  # dies after the skills, before the marker
+    monkeypatch.setattr(grow, "errors_csv", crash)  # dies after the skills, before the marker
     with pytest.raises(KeyboardInterrupt):
         inprocess("default", "stage=grow_idmp")
     assert (run_dir / "grow_idmp" / "rollouts.npz").exists() and not (run_dir / "grow_idmp" / "done.json").exists()

@@ -12,7 +12,7 @@ import pytest
 import rerun.chunk as rrc
 
 from pipeline import artifacts
-from pipeline.config import APP_ID
+from pipeline.recording import APP_ID
 from tests.conftest import InProcess, Pipeline, env
 
 pytestmark = pytest.mark.slow
@@ -37,9 +37,9 @@ def test_entities_and_lengths(finished_run: Path) -> None:
     assert store.application_id == APP_ID and store.recording_id == str(finished_run)
     assert rrc.RrdReader(path).blueprints(), "the default blueprint is saved with the recording"
     s = _summary(path)
-    from pipeline.stages import registry
+    from pipeline.registry import STAGES
 
-    assert _roots(s) == {st.root.strip("/") for st in registry()}
+    assert _roots(s) == {st.root.strip("/") for st in STAGES}
     assert {"ingest", "align", "dmp", "idmp", "sim", "score"} <= _roots(s)
 
     raw = {(d["source"], int(d["index"])): len(d["t"]) for d in artifacts.load_records(finished_run / "ingest" / "demos.npz")}

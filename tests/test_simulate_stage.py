@@ -14,7 +14,7 @@ import pytest
 import rerun.chunk as rrc
 
 from pipeline.sim.scoring import contact_force_error, run_metrics
-from pipeline.stages import simulate
+from pipeline.contracts import runs
 from tests.conftest import InProcess, Pipeline
 
 pytestmark = pytest.mark.slow
@@ -37,7 +37,7 @@ def test_stage_all_writes_the_runs_and_records_them(finished_run: Path) -> None:
     summary = json.loads((sim / "summary.json").read_text())
     assert summary["methods"] == ["pd", "incremental_nn"]
     assert [(r["case"], r["controller"]) for r in summary["runs"]] == [("Angle", "pd"), ("Angle", "incremental_nn")]
-    run = simulate.load_run(sim / "Angle__incremental_nn.npz")
+    run = runs.load_run(sim / "Angle__incremental_nn.npz")
     assert ARRAYS <= set(run)
     T = len(run["t"])
     assert T > 1000 and np.allclose(np.diff(run["t"]), 1e-3)  # 1 kHz
@@ -68,7 +68,7 @@ def test_weights_are_carried_and_scores_are_reproducible(inprocess: InProcess) -
     assert [r["case"] for r in reuse] == ["A", "Angle"] and reuse[1]["reused_from"] == "A" and reuse[0]["reused_from"] is None
     scratch = {r["case"]: r["centres"] for r in summary if r["controller"] == "incremental_nn_scratch"}
     assert reuse[1]["centres"] > scratch["Angle"]  # W = [W_ori | W_ex]: A's centres kept
-    first = [simulate.load_run(run_dir / "simulate" / f"A__{m}.npz")["q"] for m in ("incremental_nn", "incremental_nn_scratch")]
+    first = [runs.load_run(run_dir / "simulate" / f"A__{m}.npz")["q"] for m in ("incremental_nn", "incremental_nn_scratch")]
     assert np.array_equal(*first)  # nothing to reuse on the first skill: the same run
     rows = _rows(run_dir)
     assert all(math.isfinite(float(r["value"])) for r in rows)

@@ -13,6 +13,7 @@ exp:
   fit_demo: 0
   fit_all_base_demos: true
   chain: true
+  blocks: {blocks_1: 1, blocks_2: 2, blocks_3: 3}   # cubes under each case's path
 dmp:
   scaling: rotation
 # Execution: the 1-block DMP and the 2- and 3-block skills at all nine targets, over the obstacle.

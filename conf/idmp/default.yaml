@@ -1,6 +1,3 @@
 # Algorithm 1: add incremental nodes until e = sum |x - x^N| < tol or max_increments.
-max_increments: 30
-tol: null
-zeta: logistic       # eta_j = zeta(Phi W_ej + beta_ej) > 0 | softplus
-feature_scale: 1.0   # scale of the random W_e, beta_e
-seed: 0
+# Keys: max_increments, tol (null: grow to max_increments), zeta (logistic | softplus), feature_scale
+# (scale of the random W_e, beta_e), seed.  Defaults: the library's (idmp.IDMP), via pipeline/config.py.

@@ -8,13 +8,18 @@ with the default task placement, so the picture is the model the simulation runs
 from __future__ import annotations
 
 import sys
+import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+import pybullet as p
 
 from pipeline.figures.common import MM, save
+from pipeline.sim import Arm, ArmGeometry, Placement, inverse
+from pipeline.sim.kinematics import URDF_PATH
+from pipeline.sim.reference import letter_like, obstacle_like
 
 Points = Mapping[str, tuple[np.ndarray, np.ndarray]]  # link -> (frame origin, centre of mass), world
 
@@ -76,14 +81,6 @@ def figure(poses: Sequence[tuple[str, Points]], masses: Mapping[str, float], pat
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Draw ``phantom.urdf`` at a writing pose and over the obstacle into ``argv[0]``."""
-    import xml.etree.ElementTree as ET
-
-    import pybullet as p
-
-    from pipeline.sim import Arm, ArmGeometry, Placement, inverse
-    from pipeline.sim.kinematics import URDF_PATH
-    from pipeline.sim.reference import letter_like, obstacle_like
-
     out = Path((argv or sys.argv[1:] or ["docs/figures/arm.png"])[0])
     geom, placement = ArmGeometry.from_urdf(), Placement()
     masses = {link.get("name"): float(link.find("inertial/mass").get("value"))

@@ -5,82 +5,83 @@ multi-style experiment (``exp.kind=styles``) the base and the style demonstratio
 a common start and goal (:func:`pipeline.preprocess.align_styles`), which the common features of
 (25)-(29) presuppose.
 
-Besides the trajectories the stage writes ``tasks.json``, the experiment as data: for each case, which
-demonstrations the base DMP is fitted on and which one is the target the skill is grown towards.  The
-later stages follow this plan and never interpret ``exp`` themselves.
+Besides the trajectories the stage writes the experiment as data, the :class:`~pipeline.contracts.plan.Plan`:
+for each case, which demonstrations the base DMP is fitted on and which one is the target the skill
+is grown towards.  Artifacts: :mod:`pipeline.contracts.plan`.
 """
 
 from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Any
 
-import numpy as np
+import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
-from pipeline import artifacts, preprocess
-from pipeline.config import Kind
+from pipeline import preprocess
+from pipeline.contracts import demos as demos_contract
+from pipeline.contracts import plan as plan_contract
+from pipeline.contracts.plan import Kind, Plan, Task, demo_id
+from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
 from pipeline.progress import progress
 from pipeline.recording import log_trace
-from pipeline.segment import Demonstration
-from pipeline.stages import ingest
 
 log = logging.getLogger(__name__)
 
-ALIGNED = "aligned.npz"
-TASKS = "tasks.json"
+ROOT = "/align"
 
 
-def demo_id(source: str, index: int) -> str:
-    return f"{source}/{index}"
-
-
-def _plan(exp: DictConfig, by_case: dict[str, list[int]]) -> dict[str, Any]:
-    """The tasks of the experiment: {"kind", "tasks": [{"case", "base": [ids], "target": id}], "group"}."""
+def make_plan(exp: DictConfig, by_case: dict[str, list[int]]) -> Plan:
+    """The tasks of the experiment, with experiment 1's within-run comparisons: every case once per
+    kernel count of ``exp.n_kernels`` (case ``<case>.k<n>``), and the kernel placements and DMP+
+    solvers every task is fitted with."""
 
     def pick(case: str) -> str:
         if case not in by_case:
-            raise DataError(f"experiment {exp.name!r} needs case {case!r}, which ingest did not find (data.files/data.cases)")
+            raise DataError(
+                f"experiment {exp.name!r} needs case {case!r}, which ingest did not find (data.files/data.cases)"
+            )
         indices = by_case[case]
         if exp.fit_demo >= len(indices):
-            raise DataError(f"case {case!r} has {len(indices)} demonstrations; exp.fit_demo={exp.fit_demo} does not exist")
+            raise DataError(
+                f"case {case!r} has {len(indices)} demonstrations; exp.fit_demo={exp.fit_demo} does not exist"
+            )
         return demo_id(case, indices[exp.fit_demo])
 
+    blocks = dict(exp.blocks)
     kind = Kind(exp.kind)
     if kind is Kind.self:
-        tasks = [{"case": c, "base": [pick(c)], "target": pick(c), "base_name": c} for c in sorted(by_case)]
+        tasks = [Task(c, c, [pick(c)], pick(c), c, c) for c in sorted(by_case)]
     else:
         if len(exp.base) != 1:
             raise DataError(f"exp.kind={kind.value} needs exactly one base case, got exp.base={list(exp.base)}")
         (base,) = exp.base
         pick(base)
         base_ids = [demo_id(base, i) for i in by_case[base]] if exp.fit_all_base_demos else [pick(base)]
-        tasks = [{"case": c, "base": base_ids, "target": pick(c), "base_name": base} for c in exp.targets]
-    return _comparisons(exp, {"kind": kind.value, "tasks": tasks})
-
-
-def _comparisons(exp: DictConfig, plan: dict[str, Any]) -> dict[str, Any]:
-    """Add experiment 1's within-run comparisons to the plan: every case once per kernel count
-    (``<case>.k<n>``, task field ``n_kernels``), and the kernel placements and DMP+ solvers every task
-    is fitted with (empty placements: ``dmp.placement`` alone)."""
-    counts = [int(n) for n in exp.get("n_kernels") or []]
+        tasks = [Task(c, c, base_ids, pick(c), base, base) for c in exp.targets]
+    tasks = [
+        Task(**{**vars(t), "n_blocks": blocks.get(t.source), "base_n_blocks": blocks.get(t.base_source)})
+        for t in tasks
+    ]
+    counts = [int(n) for n in exp.n_kernels]
     if counts:
-        if plan["kind"] != Kind.self.value:
-            raise DataError(f"exp.n_kernels={counts} repeats cases per kernel count, which only exp.kind=self supports; use dmp.n_kernels")
-        plan["tasks"] = [
-            {**t, "case": f"{t['case']}.k{n}", "base_name": f"{t['base_name']}.k{n}", "n_kernels": n}
-            for t in plan["tasks"] for n in counts
+        if kind is not Kind.self:
+            raise DataError(
+                f"exp.n_kernels={counts} repeats cases per kernel count, which only exp.kind=self supports; "
+                "use dmp.n_kernels"
+            )
+        tasks = [
+            Task(**{**vars(t), "case": f"{t.case}.k{n}", "base_name": f"{t.base_name}.k{n}", "n_kernels": n})
+            for t in tasks
+            for n in counts
         ]
-    plan["placements"] = [str(getattr(p, "value", p)) for p in exp.get("placements") or []]
-    plan["dmp_plus_solvers"] = [str(v) for v in exp.get("dmp_plus_solvers") or ["local"]]
-    return plan
+    return Plan(kind, tasks, [p.value for p in exp.placements], [s.value for s in exp.dmp_plus_solvers])
 
 
-def run(ctx: Any) -> list[Path]:
+def run(ctx: StageContext) -> list[Path]:
     params = preprocess.AlignParams(**ctx.cfg.align)
-    demos = [artifacts.from_record(Demonstration, r) for r in ingest.load(ctx.input("ingest"))]
+    demos = demos_contract.load(ctx.input("ingest"))
     aligned = {
         demo_id(d.source, d.index): preprocess.align(d, params)
         for d in progress(demos, desc="align", unit="demo", enabled=ctx.progress)
@@ -88,27 +89,24 @@ def run(ctx: Any) -> list[Path]:
     by_case: dict[str, list[int]] = {}
     for d in demos:
         by_case.setdefault(d.source, []).append(d.index)
-    plan = _plan(ctx.cfg.exp, by_case)
-    if plan["kind"] == Kind.styles.value:
-        members = list(dict.fromkeys([*plan["tasks"][0]["base"], *(t["target"] for t in plan["tasks"])]))
+    plan = make_plan(ctx.cfg.exp, by_case)
+    if plan.kind is Kind.styles:
+        members = list(dict.fromkeys([*plan.tasks[0].base, *(t.target for t in plan.tasks)]))
         for key, demo in zip(members, preprocess.align_styles([aligned[k] for k in members])):
             aligned[key] = demo
     n = [len(a.t) for a in aligned.values()]
-    log.info("align: %d demonstrations, %d-%d samples, %d tasks (%s)", len(aligned), min(n), max(n), len(plan["tasks"]), plan["kind"])
-    return [
-        artifacts.save_records(ctx.out / ALIGNED, [artifacts.record_of(a) for a in aligned.values()]),
-        artifacts.save_json(ctx.out / TASKS, plan),
-    ]
+    log.info(
+        "align: %d demonstrations, %d-%d samples, %d tasks (%s)",
+        len(aligned), min(n), max(n), len(plan.tasks), plan.kind.value,
+    )
+    return plan_contract.save(ctx.out, aligned, plan)
 
 
-def load(stage_dir: Path) -> tuple[dict[str, dict[str, Any]], dict[str, Any]]:
-    """(aligned demonstrations by id, plan)."""
-    records = artifacts.load_records(stage_dir / ALIGNED)
-    return {demo_id(r["source"], r["index"]): r for r in records}, artifacts.load_json(stage_dir / TASKS)
-
-
-def record(rec: Any, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     """``/align/<source>/<index>``: the aligned trajectory over timeline ``time``."""
-    aligned, _ = load(stage_dir)
-    for key, demo in aligned.items():
-        log_trace(rec, f"/align/{key}", np.asarray(demo["t"]), demo["x"])
+    for key, demo in plan_contract.load_aligned(stage_dir).items():
+        log_trace(rec, f"{ROOT}/{key}", demo.t, demo.x)
+
+
+def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+    return rrb.Spatial3DView(origin=ROOT, name="align")

@@ -1,27 +1,59 @@
-"""Stage ``ingest``: MCAP logs -> segmented demonstrations.
+"""Stage ``ingest``: haptic logs -> segmented demonstrations.
 
 Reads every file matched by ``data.files`` with the topics of ``data.topics``, cuts each log into
 demonstrations (button pressed, or motion onset without a button) and keeps those of ``data.cases`` /
-``data.demos``.  Artifact: ``demos.npz`` (records of :class:`pipeline.segment.Demonstration`).
+``data.demos``.  Artifact: :mod:`pipeline.contracts.demos`.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import glob
 import logging
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
 
-import numpy as np
+import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
-from pipeline import artifacts, mcap_io, segment
+from pipeline import segment
+from pipeline.contracts import demos as demos_contract
+from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
+from pipeline.logs.haptic_log import Topics
+from pipeline.logs.reader import read_log
 from pipeline.progress import progress
 from pipeline.recording import log_trace
 
 log = logging.getLogger(__name__)
 
-DEMOS = "demos.npz"
+ROOT = "/ingest"
+
+
+def expand_files(pattern_or_list: str | Path | Iterable[str | Path]) -> list[Path]:
+    """Expand a glob (or a list of globs/paths) into a sorted list of existing files.
+
+    Raises
+    ------
+    DataError
+        A pattern that matches no file, or a named file that does not exist.
+    """
+    items = [pattern_or_list] if isinstance(pattern_or_list, (str, Path)) else list(pattern_or_list)
+    if not items:
+        raise DataError("no log files given: the file list is empty")
+    found: list[Path] = []
+    for item in items:
+        s = str(item)
+        if glob.has_magic(s):
+            hits = sorted(Path(p) for p in glob.glob(s, recursive=True) if Path(p).is_file())
+            if not hits:
+                raise DataError(f"the pattern {s!r} matches no file")
+            found.extend(hits)
+        elif Path(s).is_file():
+            found.append(Path(s))
+        else:
+            raise DataError(f"{s}: no such file (expected an MCAP log)")
+    return list(dict.fromkeys(found))
 
 
 def source_name(path: str | Path) -> str:
@@ -29,40 +61,40 @@ def source_name(path: str | Path) -> str:
     return Path(path).stem
 
 
-def run(ctx: Any) -> list[Path]:
-    data: DictConfig = ctx.cfg.data
-    files = mcap_io.expand_files(list(data.files) if not isinstance(data.files, str) else data.files)
-    if data.cases is not None:
-        wanted = set(data.cases)
-        files = [f for f in files if source_name(f) in wanted]
-        missing = wanted - {source_name(f) for f in files}
-        if missing:
-            raise DataError(f"data.cases names {sorted(missing)}, but no file of data.files has that stem")
-    topics = mcap_io.Topics(**{k: data.topics[k] for k in ("pose", "button", "wrench", "joints")})
-    records: list[dict[str, Any]] = []
+def _inputs(data: DictConfig) -> list[Path]:
+    files = expand_files(data.files if isinstance(data.files, str) else list(data.files))
+    if data.cases is None:
+        return files
+    wanted = set(data.cases)
+    files = [f for f in files if source_name(f) in wanted]
+    missing = wanted - {source_name(f) for f in files}
+    if missing:
+        raise DataError(f"data.cases names {sorted(missing)}, but no file of data.files has that stem")
+    return files
+
+
+def run(ctx: StageContext) -> list[Path]:
+    data = ctx.cfg.data
+    files = _inputs(data)
+    topics = Topics(**{k: data.topics[k] for k in ("pose", "button", "wrench", "joints")})
+    kept_demos: list[segment.Demonstration] = []
     for path in progress(files, desc="ingest", unit="log", enabled=ctx.progress):
-        hlog = mcap_io.read_log(
-            path, topics, button_field=data.button_field, on_truncated=str(data.on_truncated.value)
-        )
+        hlog = read_log(path, topics, button_field=data.button_field, on_truncated=data.on_truncated.value)
         demos = segment.segment(hlog, min_samples=data.min_samples)
         kept = [d for d in demos if data.demos is None or d.index in set(data.demos)]
         log.info("ingest: %s -> %d demonstrations (%d kept)", path, len(demos), len(kept))
-        for demo in kept:
-            record = artifacts.record_of(demo)
-            # The case is the file stem, whatever `segment` puts in `source` (it may be the full path).
-            record["source"] = source_name(path)
-            records.append(record)
-    if not records:
+        # The case is the file stem, whatever `segment` puts in `source` (it may be the full path).
+        kept_demos += [dataclasses.replace(d, source=source_name(path)) for d in kept]
+    if not kept_demos:
         raise DataError(f"no demonstration found in {len(files)} file(s) of data.files={data.files}")
-    return [artifacts.save_records(ctx.out / DEMOS, records)]
+    return [demos_contract.save(ctx.out, kept_demos)]
 
 
-def load(stage_dir: Path) -> list[dict[str, Any]]:
-    """The demonstrations as records (``source``, ``index``, ``t``, ``position``, ``force``, ...)."""
-    return artifacts.load_records(stage_dir / DEMOS)
-
-
-def record(rec: Any, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     """``/ingest/<source>/<index>``: the raw pen-tip position over timeline ``time``."""
-    for demo in load(stage_dir):
-        log_trace(rec, f"/ingest/{demo['source']}/{demo['index']}", np.asarray(demo["t"]), demo["position"])
+    for demo in demos_contract.load(stage_dir):
+        log_trace(rec, f"{ROOT}/{demo.source}/{demo.index}", demo.t, demo.position)
+
+
+def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+    return rrb.Spatial3DView(origin=ROOT, name="ingest")

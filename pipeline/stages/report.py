@@ -1,34 +1,42 @@
-"""Stage ``report``: ``report.md``, its figures (PNG) and the experiments' checks, the last stage.
+"""Stage ``report``, the last: ``report.md`` and the PNG figures it links, from every artifact above.
 
-A thin wrapper over :func:`pipeline.report.build` (what is written, and why, is documented there).
-``report/checks.csv`` has the columns of ``scores.csv`` (whose ``score`` stage holds the same rows); the app
-copies ``report.md`` to the run directory (:func:`pipeline.__main__.publish_results`).
+A thin wrapper over :func:`pipeline.report.build.build` (what is written, and why, is documented
+there).  The checks of the paper's claims are not computed here: the ``score`` stage puts them into
+``scores.csv`` and the report reads them.  The app copies ``report.md`` to the run directory.
+Artifacts: :mod:`pipeline.contracts.report`.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
+import rerun as rr
+import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
-from pipeline import report
+from pipeline.contracts.report import figures
+from pipeline.contracts.stage import StageContext
+from pipeline.report.build import build
 
-REPORT = report.REPORT
-CHECKS = report.CHECKS
+ROOT = "/report"
 
 
-def run(ctx: Any) -> list[Path]:
+def run(ctx: StageContext) -> list[Path]:
     # The run directory is the stage directory's parent (its .hydra/ holds the overrides).
-    return report.build(ctx.cfg, ctx.inputs, ctx.out, ctx.out.parent)
+    return build(ctx.cfg, ctx.inputs, ctx.out, ctx.out.parent)
 
 
-def record(rec: Any, stage_dir: Path, cfg: DictConfig) -> None:
-    """``/report/<figure>``: every PNG as an encoded image (the file's bytes: small).
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
+    """``/report/<figure>``: every PNG as an encoded image (the file's bytes: small), static.
 
     report.md itself stays out of the recording: it names the command line and the git state, which
-    differ between two runs of one config whose recordings `rerun rrd compare` must find equal."""
-    import rerun as rr
+    differ between two runs of one config whose recordings ``rerun rrd compare`` must find equal.
+    """
+    for png in figures(stage_dir):
+        rec.log(f"{ROOT}/{png.stem}", rr.EncodedImage(path=png), static=True)
 
-    for png in sorted(stage_dir.glob("*.png")):
-        rec.log(f"/report/{png.stem}", rr.EncodedImage(path=png), static=True)
+
+def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+    """The report's tab: a 2-D view per figure this run made (an experiment draws only its own)."""
+    return rrb.Grid(*[rrb.Spatial2DView(origin=f"{ROOT}/{p.stem}", name=p.stem) for p in figures(stage_dir)],
+                    name="report")

@@ -10,19 +10,14 @@ Which trajectories (read from the artifacts of ``align``, ``fit_dmp`` and ``grow
 * ``sim.cases`` restricts the cases (the ``quick`` default executes one).
 
 Each trajectory is executed with every controller of ``controller.methods``, in the scene ``sim.scene``
-(writing plane; or plane plus obstacle of ``sim.blocks[case]`` cubes), against a nominal model with
-``sim.model_error`` relative error.  ``incremental_nn`` carries its network from each trajectory to the
-next, in the order above (1 -> 2 -> 3 blocks; w -> z -> k -> l); ``incremental_nn_scratch`` is the same
-controller from an empty network every time, the comparison that shows what the reuse buys.
+(writing plane; or plane plus the obstacle of the task's ``n_blocks`` cubes), against a nominal model
+with ``sim.model_error`` relative error.  ``incremental_nn`` carries its network from each trajectory to
+the next, in the order above (1 -> 2 -> 3 blocks; w -> z -> k -> l); ``incremental_nn_scratch`` is the
+same controller from an empty network every time, the comparison that shows what the reuse buys.
 
 Every plan is checked against the arm's workspace before anything is simulated; an unreachable point
 is a :class:`UnreachableTargetError` naming case, sample, time and point (the app prints it, exit 2).
-
-Artifacts: ``<case>__<controller>.npz`` per run (t, x_plan, x_cmd, x_exec, q_d, q, e, lower, upper,
-tau, contact_force, clearance, goal, force_gain, flags + flag_names = completed, diverged, violated,
-collisions, has_obstacle), ``networks/incremental_nn.npz`` (the network after the last skill,
-:meth:`idmp.control.IncrementalRBF.state`), ``summary.json`` (one entry per run, deterministic) and
-``timings.json`` (wall time and real-time factor per run: the only non-deterministic file).
+Artifacts: :mod:`pipeline.contracts.runs`.
 """
 
 from __future__ import annotations
@@ -34,21 +29,30 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
 from omegaconf import DictConfig, OmegaConf
 
-import idmp
+from idmp.control import ControllerKind, Envelope
+from idmp.control import make_controller as make_library_controller
 from pipeline import artifacts
+from pipeline.contracts import models, rollouts, runs
+from pipeline.contracts import plan as plan_contract
+from pipeline.contracts.rollouts import Method
+from pipeline.contracts.runs import Controller, RunEntry, library_kind, target_case
+from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
+from pipeline.obstacle_geometry import OBSTACLE
 from pipeline.progress import progress
+from pipeline.recording import log_path
+from pipeline.sim import ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse
+from pipeline.sim.arm import nominal_model
+from pipeline.sim.kinematics import UnreachableError
+from pipeline.sim.plan_cache import PlanTermsCache
 
 log = logging.getLogger(__name__)
 
-SUMMARY = "summary.json"
-TIMINGS = "timings.json"
-NETWORKS = "networks"
-FLAGS = ("completed", "diverged", "violated", "collisions", "has_obstacle")
-NN_METHODS = ("adaptive_nn", "incremental_nn", "incremental_nn_scratch")
-METHODS = ("pd", "computed_torque", *NN_METHODS)
+ROOT = "/sim"
 
 
 class UnreachableTargetError(DataError):
@@ -65,10 +69,7 @@ class Trajectory:
     x: np.ndarray
     goal: np.ndarray
     n_blocks: int | None
-
-
-def run_file(case: str, controller: str) -> str:
-    return f"{case}__{controller}.npz"
+    target_index: int | None = None
 
 
 def _as3d(x: np.ndarray) -> np.ndarray:
@@ -76,81 +77,73 @@ def _as3d(x: np.ndarray) -> np.ndarray:
     return x if x.shape[1] == 3 else np.hstack([x, np.zeros((len(x), 3 - x.shape[1]))])
 
 
-def trajectories(ctx: Any) -> list[Trajectory]:
+def trajectories(ctx: StageContext) -> list[Trajectory]:
     """The plans to execute, in execution (and weight-reuse) order."""
-    from pipeline.obstacle_geometry import OBSTACLE
-    from pipeline.stages import align, fit_dmp, grow_idmp
-
     sim = ctx.cfg.sim
-    aligned, plan = align.load(ctx.input("align"))
-    tasks = plan["tasks"]
-    obstacle = str(getattr(sim.scene, "value", sim.scene)) == "obstacle"
-    by_targets = str(getattr(sim.goals, "value", sim.goals)) == "obstacle_targets"
-    blocks = dict(sim.blocks)
+    aligned = plan_contract.load_aligned(ctx.input("align"))
+    tasks = plan_contract.load_plan(ctx.input("align")).tasks
+    obstacle = sim.scene.value == "obstacle"
+    by_targets = sim.goals.value == "obstacle_targets"
 
-    def height(case: str) -> int | None:
+    def height(case: str, n_blocks: int | None) -> int | None:
         if not obstacle:
             return None
-        if case not in blocks:
-            raise DataError(f"simulate: sim.scene=obstacle needs the height of case {case!r}: add it to sim.blocks")
-        return int(blocks[case])
+        if n_blocks is None:
+            raise DataError(f"simulate: sim.scene=obstacle needs the height of case {case!r}: add it to exp.blocks")
+        return n_blocks
 
-    def generalised(case: str, skill: str, model: Any, t: np.ndarray, x: np.ndarray) -> list[Trajectory]:
+    def generalised(case: str, model: Any, t: np.ndarray, x: np.ndarray, h: int | None) -> list[Trajectory]:
         tau = float(t[-1] - t[0])
         if not by_targets:
             y = _as3d(model.rollout(t, x0=x[0], g=x[-1], tau=tau))
-            return [Trajectory(case, skill, t, y, y[-1].copy(), height(skill))]
+            return [Trajectory(case, case, t, y, y[-1].copy(), h)]
         out = []
         for k, g in enumerate(OBSTACLE.targets()):
             y = _as3d(model.rollout(t, x0=x[0], g=g, tau=tau))
-            out.append(Trajectory(f"{case}_t{k}", skill, t, y, np.asarray(g, dtype=float), height(skill)))
+            out.append(Trajectory(target_case(case, k), case, t, y, np.asarray(g, dtype=float), h, k))
         return out
 
     out: list[Trajectory] = []
     if sim.include_base and tasks:
-        base_name = tasks[0]["base_name"]
-        demo = aligned[tasks[0]["base"][0]]
-        base = fit_dmp.load_base(ctx.input("fit_dmp"), tasks[0]["case"])
-        out += generalised(base_name, base_name, base, np.asarray(demo["t"]), np.asarray(demo["x"]))
-    grown = {r["case"]: r for r in grow_idmp.load_rollouts(ctx.input("grow_idmp")) if r["method"] == "idmp"}
+        task0 = tasks[0]
+        demo = aligned[task0.base[0]]
+        base = models.load_model(ctx.input("fit_dmp"), task0.case)
+        out += generalised(task0.base_name, base, demo.t, demo.x, height(task0.base_name, task0.base_n_blocks))
+    grown: dict[str, rollouts.Rollout] = {}
+    for r in rollouts.load(ctx.input("grow_idmp")):
+        if r.method is Method.idmp:
+            grown.setdefault(r.case, r)  # the first placement's skill
     for task in tasks:
-        case = task["case"]
-        if case not in grown:
+        r = grown.get(task.case)
+        if r is None:
             continue
-        r = grown[case]
-        t, y = np.asarray(r["t"]), _as3d(r["y"])
+        h = height(task.case, task.n_blocks)
         if by_targets:
-            skill = idmp.IDMP.load(ctx.input("grow_idmp") / "skills" / f"{case}.idmp.npz")
-            out += generalised(case, case, skill, t, _as3d(r["target"]))
+            skill = models.load_model(ctx.input("grow_idmp"), task.case)
+            out += generalised(task.case, skill, r.t, _as3d(r.target), h)
         else:
-            out.append(Trajectory(case, case, t, y, y[-1].copy(), height(case)))
+            y = _as3d(r.y)
+            out.append(Trajectory(task.case, task.case, r.t, y, y[-1].copy(), h))
     if sim.cases:
         wanted = set(sim.cases)
         out = [tr for tr in out if tr.skill in wanted or tr.case in wanted]
     return out
 
 
-def make_scene(traj: Trajectory, sim: DictConfig) -> Any:
-    from pipeline.sim import ObstacleScene, WritingPlane
-
+def make_scene(traj: Trajectory, sim: DictConfig) -> WritingPlane | ObstacleScene:
     contact = {k: v for k, v in OmegaConf.to_container(sim.contact, resolve=True).items() if v is not None}
     if traj.n_blocks is None:
         return WritingPlane(**contact)
     return ObstacleScene(n_blocks=traj.n_blocks, **contact)
 
 
-def make_placement(sim: DictConfig) -> Any:
-    from pipeline.sim import Placement
-
+def make_placement(sim: DictConfig) -> Placement:
     p = sim.placement
     return Placement(tuple(float(v) for v in p.translation), float(p.yaw), float(p.scale))
 
 
 def check_reachable(trajs: list[Trajectory], sim: DictConfig) -> None:
     """Every planned point in reach, or an error naming case, sample, time and point -- before any simulation."""
-    from pipeline.sim import ArmGeometry, inverse
-    from pipeline.sim.kinematics import UnreachableError
-
     geom, placement = ArmGeometry.from_urdf(), make_placement(sim)
     for traj in trajs:
         x_cmd = make_scene(traj, sim).command(traj.x)
@@ -159,68 +152,47 @@ def check_reachable(trajs: list[Trajectory], sim: DictConfig) -> None:
         except UnreachableError as err:
             i = err.index
             raise UnreachableTargetError(
-                f"simulate: case {traj.case!r}: plan sample {i} (t = {traj.t[i] - traj.t[0]:.3f} s, task-frame point "
-                f"{np.round(x_cmd[i], 5).tolist()} m) is outside the arm's reachable workspace with "
-                f"sim.placement translation={list(placement.translation)} yaw={placement.yaw:.4f} scale={placement.scale}: {err}"
+                f"simulate: case {traj.case!r}: plan sample {i} (t = {traj.t[i] - traj.t[0]:.3f} s, task-frame "
+                f"point {np.round(x_cmd[i], 5).tolist()} m) is outside the arm's reachable workspace with "
+                f"sim.placement translation={list(placement.translation)} yaw={placement.yaw:.4f} "
+                f"scale={placement.scale}: {err}"
             ) from None
 
 
-def make_controller(method: str, cfg: DictConfig, network: Any = None) -> Any:
+def make_controller(method: Controller, cfg: DictConfig, network: Any = None) -> Any:
     """A controller of :mod:`idmp.control` from ``conf/controller``; ``network`` for the NN methods."""
-    from idmp.control import make_controller as make
-
     c = OmegaConf.to_container(cfg.controller, resolve=True)
-    if method not in METHODS:
-        raise DataError(f"controller.methods: unknown method {method!r}; choose from {', '.join(METHODS)}")
-    if method in NN_METHODS:
+    kind = library_kind(method)
+    if kind in (ControllerKind.adaptive_nn, ControllerKind.incremental_nn):  # gains of controller.nn
         gains = dict(c["nn"])
         n_lattice = gains.pop("n_lattice")
-        kind = "adaptive_nn" if method == "adaptive_nn" else "incremental_nn"
-        extra = {"n_lattice": n_lattice} if kind == "adaptive_nn" else {}
-        return make(kind, envelope=c["envelope"], gains=gains, network=network, **extra)
-    return make(method, **c[method])
+        extra = {"n_lattice": n_lattice} if kind.value == "adaptive_nn" else {}
+        return make_library_controller(kind.value, envelope=c["envelope"], gains=gains, network=network, **extra)
+    return make_library_controller(kind.value, **c[kind.value])
 
 
-def _save_run(path: Path, traj: Trajectory, res: Any, gain: float, goal: np.ndarray) -> Path:
-    flags = np.array([res.completed, res.diverged, res.violated, res.collisions, traj.n_blocks is not None], dtype=np.int64)
-    arrays = {
-        "t": res.t, "x_plan": res.x_plan, "x_cmd": res.x_cmd, "x_exec": res.x_exec, "q_d": res.q_d, "q": res.q,
-        "e": res.e, "lower": np.ascontiguousarray(res.lower), "upper": np.ascontiguousarray(res.upper),
-        "tau": res.tau, "contact_force": res.contact_force, "clearance": res.clearance, "goal": goal,
-        "force_gain": np.array(gain), "flags": flags, "flag_names": np.array(FLAGS),
-    }
-    return artifacts.write_with(path, lambda tmp: np.savez_compressed(tmp, **arrays))
+def _arrays(res: Any, goal: np.ndarray, gain: float) -> dict[str, np.ndarray]:
+    arrays = {name: getattr(res, name) for name in runs.RUN_ARRAYS}
+    return {**arrays, "goal": goal, "force_gain": np.array(gain)}
 
 
-def load_run(path: Path) -> dict[str, Any]:
-    """A run's arrays, with ``flags`` unpacked into named entries."""
-    with np.load(path, allow_pickle=False) as npz:
-        out = {k: npz[k] for k in npz.files}
-    out.update({str(n): int(v) for n, v in zip(out["flag_names"], out["flags"])})
-    return out
-
-
-def run(ctx: Any) -> list[Path]:
-    from idmp.control import Envelope
-    from pipeline.sim import execute
-    from pipeline.sim.arm import nominal_model
-    from pipeline.sim.kinematics import UnreachableError
-    from pipeline.sim.plan_cache import PlanTermsCache
-
+def run(ctx: StageContext) -> list[Path]:
     sim = ctx.cfg.sim
-    methods = [str(getattr(m, "value", m)) for m in ctx.cfg.controller.methods]
+    methods = [Controller(m) for m in ctx.cfg.controller.methods]
     for m in methods:
-        make_controller(m, ctx.cfg)  # unknown names and inconsistent gains fail before any work
+        make_controller(m, ctx.cfg)  # inconsistent gains fail before any work
     trajs = trajectories(ctx) if sim.enabled else []
-    log.info("simulate: %d trajectories x %d controllers (%s), read from %s", len(trajs), len(methods), ", ".join(methods),
-             ", ".join(str(ctx.input(n)) for n in ("align", "fit_dmp", "grow_idmp")))
+    log.info(
+        "simulate: %d trajectories x %d controllers (%s)", len(trajs), len(methods),
+        ", ".join(m.value for m in methods),
+    )
     check_reachable(trajs, sim)
     placement = make_placement(sim)
     envelope = Envelope(**OmegaConf.to_container(ctx.cfg.controller.envelope, resolve=True))
     # one nominal model for every run; the controllers of one plan share its M^, C^, G^ along the plan
     model = PlanTermsCache(nominal_model(float(sim.model_error), int(sim.model_seed)))
     outputs: list[Path] = []
-    summary: list[dict[str, Any]] = []
+    summary: list[RunEntry] = []
     timings: dict[str, dict[str, float]] = {}
     carried: Any = None  # the incremental_nn network, skill to skill
     previous: str | None = None
@@ -228,7 +200,8 @@ def run(ctx: Any) -> list[Path]:
     try:
         for traj in progress(trajs, desc="simulate", unit="traj", enabled=ctx.progress):
             for method in methods:
-                ctrl = make_controller(method, ctx.cfg, carried if method == "incremental_nn" else None)
+                reuse = method is Controller.incremental_nn
+                ctrl = make_controller(method, ctx.cfg, carried if reuse else None)
                 scene = make_scene(traj, sim)
                 try:
                     res = execute(
@@ -240,68 +213,68 @@ def run(ctx: Any) -> list[Path]:
                     )
                 except UnreachableError as err:  # the resampled plan left the workspace between samples
                     raise UnreachableTargetError(f"simulate: case {traj.case!r}: {err}") from None
-                name = run_file(traj.case, method)
+                name = runs.run_file(traj.case, method.value)
                 # the goal as commanded: on the plane the pen is pressed press_depth into it, as along the path
                 goal = scene.command(traj.goal[None])[0]
-                outputs.append(_save_run(ctx.out / name, traj, res, scene.estimate_gain, goal))
-                network = res.network
-                entry = {
-                    "case": traj.case, "skill": traj.skill, "controller": method, "file": name,
-                    "scene": "plane" if traj.n_blocks is None else "obstacle", "n_blocks": traj.n_blocks,
-                    "goal": traj.goal.tolist(), "samples": int(len(res.t)), "completed": res.completed,
-                    "diverged": res.diverged, "violated": res.violated, "collisions": int(res.collisions),
-                    "centres": network.n_centres if network is not None else 0,
-                    "reused_from": previous if method == "incremental_nn" and carried is not None else None,
+                flags = {
+                    "completed": res.completed, "diverged": res.diverged, "violated": res.violated,
+                    "collisions": res.collisions, "has_obstacle": traj.n_blocks is not None,
                 }
-                summary.append(entry)
-                timings[f"{traj.case}/{method}"] = {"wall_s": res.wall_time, "rtf": res.rtf}
-                if method == "incremental_nn":
+                outputs.append(runs.save_run(ctx.out / name, _arrays(res, goal, scene.estimate_gain), flags))
+                network = res.network
+                summary.append(RunEntry(
+                    traj.case, traj.skill, method.value, name, "plane" if traj.n_blocks is None else "obstacle",
+                    traj.n_blocks, traj.target_index, traj.goal.tolist(), int(len(res.t)), res.completed,
+                    res.diverged, res.violated, int(res.collisions),
+                    network.n_centres if network is not None else 0,
+                    previous if reuse and carried is not None else None,
+                ))
+                timings[f"{traj.case}/{method.value}"] = {"wall_s": res.wall_time, "rtf": res.rtf}
+                if reuse:
                     carried = network
                 log.info(
-                    "simulate: %s %s: %d steps, RMSE %.3f mm, %s%s, %.2f s (RTF %.1f)", traj.case, method, len(res.t),
-                    res.metrics.get("cartesian_rmse_plan", float("nan")) * 1e3,
+                    "simulate: %s %s: %d steps, RMSE %.3f mm, %s%s, %.2f s (RTF %.1f)", traj.case, method.value,
+                    len(res.t), res.metrics.get("cartesian_rmse_plan", float("nan")) * 1e3,
                     "violated the envelope" if res.violated else "inside the envelope",
-                    "" if res.completed else (", DIVERGED" if res.diverged else ", stopped early"), res.wall_time, res.rtf,
+                    "" if res.completed else (", DIVERGED" if res.diverged else ", stopped early"),
+                    res.wall_time, res.rtf,
                 )
             previous = traj.case
     finally:
         model.close()
     if carried is not None:
-        outputs.append(artifacts.write_with(ctx.out / NETWORKS / "incremental_nn.npz", lambda tmp: np.savez(tmp, **carried.state())))
-    outputs.append(artifacts.save_json(ctx.out / SUMMARY, {"methods": methods, "runs": summary}))
+        path = ctx.out / runs.NETWORK
+        outputs.append(artifacts.write_with(path, lambda tmp: np.savez(tmp, **carried.state())))
+    outputs.append(runs.save_summary(ctx.out, [m.value for m in methods], summary))
     timings["total_s"] = {"wall_s": time.perf_counter() - started}
-    outputs.append(artifacts.save_json(ctx.out / TIMINGS, timings))
+    outputs.append(artifacts.save_json(ctx.out / runs.TIMINGS, timings))
     log.info("simulate: %d runs in %.1f s", len(summary), time.perf_counter() - started)
     return outputs
 
 
-def load_summary(stage_dir: Path) -> dict[str, Any]:
-    return artifacts.load_json(stage_dir / SUMMARY)
+def _series(rec: rr.RecordingStream, entity: str, t: np.ndarray, values: np.ndarray) -> None:
+    rec.send_columns(
+        entity,
+        indexes=[rr.TimeColumn("time", duration=t)],
+        columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)),
+    )
 
 
-def _series(rec: Any, entity: str, t: np.ndarray, values: np.ndarray) -> None:
-    import rerun as rr
-
-    rec.send_columns(entity, indexes=[rr.TimeColumn("time", duration=t)], columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
-
-
-def record(rec: Any, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
     """``/sim/<case>/plan`` (3-D strip), per controller ``/sim/<case>/<controller>/``: ``executed`` (3-D
     strip), ``pen/<axis>/{plan,executed}``, ``joint<i>/{error,lower,upper,tau}`` and ``contact_force``
     (magnitude, N) on timeline ``time``, every ``1 / (dt record_hz)``-th sample (~100 Hz)."""
-    from pipeline.recording import log_path
-
     every = max(1, int(round(1.0 / (float(cfg.sim.dt) * float(cfg.sim.record_hz)))))
     planned: set[str] = set()
-    for entry in load_summary(stage_dir)["runs"]:
-        d = load_run(stage_dir / entry["file"])
-        root = f"/sim/{entry['case']}"
-        if entry["case"] not in planned:
-            planned.add(entry["case"])
+    for entry in runs.load_summary(stage_dir)[1]:
+        d = runs.load_run(stage_dir / entry.file)
+        root = f"{ROOT}/{entry.case}"
+        if entry.case not in planned:
+            planned.add(entry.case)
             log_path(rec, f"{root}/plan", d["x_plan"][::every])
         if len(d["t"]) == 0:
             continue
-        ctrl = f"{root}/{entry['controller']}"
+        ctrl = f"{root}/{entry.controller}"
         t = d["t"][::every] - d["t"][0]
         log_path(rec, f"{ctrl}/executed", d["x_exec"][::every])
         for i, axis in enumerate("xyz"):
@@ -311,3 +284,11 @@ def record(rec: Any, stage_dir: Path, cfg: DictConfig) -> None:
             for name in ("e", "lower", "upper", "tau"):
                 _series(rec, f"{ctrl}/joint{j}/{'error' if name == 'e' else name}", t, d[name][::every, j])
         _series(rec, f"{ctrl}/contact_force", t, np.linalg.norm(d["contact_force"][::every], axis=1))
+
+
+def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+    return rrb.Horizontal(
+        rrb.Spatial3DView(origin=ROOT, name="planned vs executed"),
+        rrb.TimeSeriesView(origin=ROOT, name="pen, joint errors vs envelope, torques, contact force"),
+        name="sim",
+    )

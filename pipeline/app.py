@@ -1,0 +1,122 @@
+"""The application behind ``python -m pipeline``: run the selected stages of one configuration in its
+run directory, publish its tables, and rebuild its recording.
+
+The run directory is Hydra's output directory, derived from the experiment and the overrides (see
+:mod:`pipeline.rundir`); ``run_dir=...`` fixes it (DVC does).  ``params_file=params.yaml`` replaces the
+method sections (``exp data align dmp idmp controller sim``) by those of a composed file, so that
+DVC's ``dvc exp run -S`` reaches the code.
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+from threadpoolctl import threadpool_limits
+
+from pipeline import artifacts, config, recording, registry
+from pipeline.contracts import report as report_contract
+from pipeline.contracts import scores
+from pipeline.errors import DataError
+from pipeline.report.markdown import relocate
+from pipeline.rundir import MissingInputError, RunDir, stage_keys
+
+log = logging.getLogger("pipeline")
+
+
+class ConfigError(ValueError):
+    """A configuration the schema accepts but the pipeline cannot run (e.g. an unknown stage name)."""
+
+
+def load_params(cfg: DictConfig, path: str) -> DictConfig:
+    """``cfg`` with its method sections taken from a composed ``params.yaml``, validated by the schema."""
+    loaded = OmegaConf.load(path)
+    missing = [k for k in config.METHOD_SECTIONS if k not in loaded]
+    if missing:
+        raise ConfigError(f"{path} lacks the section(s) {missing}: is it a params.yaml composed from conf/?")
+    method = {k: loaded[k] for k in config.METHOD_SECTIONS}
+    schema = OmegaConf.structured(config.Config)
+    control = {k: cfg[k] for k in cfg if k not in config.METHOD_SECTIONS}
+    return OmegaConf.merge(schema, control, method)
+
+
+def publish_results(rd: RunDir) -> None:
+    """Expose the score stage's tables and the report at the run directory's top level (DVC metrics,
+    compare) -- or withdraw them when their stage is not complete, so no stale table outlives the
+    artifacts it scored."""
+    complete = rd.is_complete("score")
+    for name in (scores.SCORES, scores.METRICS):
+        src, dst = rd.stage_dir("score") / name, rd.path / name
+        if complete:
+            artifacts.write_with(dst, lambda tmp, src=src: shutil.copyfile(src, tmp))
+        else:
+            dst.unlink(missing_ok=True)
+    dst = rd.path / report_contract.REPORT
+    if not rd.is_complete("report"):
+        dst.unlink(missing_ok=True)
+        return
+    text = (rd.stage_dir("report") / report_contract.REPORT).read_text(encoding="utf-8")
+    artifacts.save_text(dst, relocate(text, "report/"))
+
+
+def execute(cfg: DictConfig, run_path: Path, recording_id: str, search: list[Path]) -> list[str]:
+    """Run the selected stages in ``run_path``; always rebuild the recording of what is complete."""
+    try:
+        names = registry.select(OmegaConf.to_object(cfg.stage) if OmegaConf.is_config(cfg.stage) else cfg.stage)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    rd = RunDir(run_path, registry.specs(), stage_keys(cfg, registry.specs()))
+    run_path.mkdir(parents=True, exist_ok=True)
+    log.info("run dir %s: stages %s", run_path, ",".join(names))
+    try:
+        for name in names:
+            for need, source in rd.ensure_inputs(name, search):
+                log.info("%s: adopted up-to-date artifacts of %s from %s", name, need, source)
+            started = time.time()
+            registry.run_stage(registry.BY_NAME[name], rd, cfg, bool(cfg.progress))
+            log.info("%s: done in %.2f s", name, time.time() - started)
+    finally:
+        publish_results(rd)
+        if cfg.record:
+            parts = [registry.BY_NAME[n].part(rd.stage_dir(n), cfg) for n in rd.complete_stages()]
+            recording.write_recording(run_path, recording_id, parts)
+    return names
+
+
+def search_roots(cfg: DictConfig, run_path: Path) -> list[Path]:
+    """Where up-to-date artifacts of earlier stages may already exist (sibling variants)."""
+    if not cfg.adopt:
+        return []
+    unique: list[Path] = []
+    for root in (run_path.parent, Path(cfg.run_root) / cfg.exp.name):
+        if root.resolve() not in [u.resolve() for u in unique]:
+            unique.append(root)
+    return unique
+
+
+def main(cfg: DictConfig) -> None:
+    """Everything ``python -m pipeline`` does once Hydra has composed ``cfg``."""
+    hc = HydraConfig.get()
+    # Library warnings (a degenerate goal, a salvaged truncated log) belong in the job log too.
+    logging.captureWarnings(True)
+    multirun = hc.mode == RunMode.MULTIRUN
+    try:
+        if cfg.params_file:
+            cfg = load_params(cfg, cfg.params_file)
+        if multirun and cfg.run_dir:
+            raise ConfigError("run_dir fixes one directory; a sweep needs one per variant: drop run_dir")
+        run_path = Path(cfg.run_dir) if cfg.run_dir else Path(hc.runtime.output_dir)
+        with threadpool_limits(limits=cfg.threads):
+            execute(cfg, run_path, str(run_path), search_roots(cfg, run_path))
+    except (MissingInputError, DataError, ConfigError) as exc:
+        if multirun:
+            raise  # the launcher reports the failed variant
+        # A clean message and a non-zero exit, not a traceback: these are the user's to fix.
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)

@@ -1,0 +1,134 @@
+"""Artifacts of ``simulate``: every planned skill executed on the simulated arm by every controller.
+
+``<case>__<controller>.npz``
+    the arrays of one run (:data:`RUN_ARRAYS`, every 1 kHz step) and its :data:`FLAGS`;
+``summary.json``
+    ``{"methods": [...], "runs": [...]}``, one :class:`RunEntry` per run, in execution order
+    (deterministic);
+``timings.json``
+    wall time and real-time factor per run (the only non-deterministic file);
+``networks/incremental_nn.npz``
+    the incremental network after the last skill (:meth:`idmp.control.IncrementalRBF.state`).
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from idmp.control import ControllerKind
+from pipeline import artifacts
+
+SUMMARY = "summary.json"
+TIMINGS = "timings.json"
+NETWORK = "networks/incremental_nn.npz"
+FLAGS = ("completed", "diverged", "violated", "collisions", "has_obstacle")
+RUN_ARRAYS = (
+    "t", "x_plan", "x_cmd", "x_exec", "q_d", "q", "e", "lower", "upper", "tau", "contact_force", "clearance",
+)
+
+#: The controllers that execute the skills: the library's, plus ``incremental_nn_scratch``, the
+#: incremental controller started from an empty network every time (what weight reuse is compared with).
+Controller = enum.Enum(  # type: ignore[misc]
+    "Controller",
+    {**{k.name: k.value for k in ControllerKind}, "incremental_nn_scratch": "incremental_nn_scratch"},
+    type=str,
+    module=__name__,
+)
+Controller.__doc__ = "A controller of the ``simulate`` stage (``controller.methods``)."
+
+#: The controller the paper's claims are about (experiments 2 and 3).
+PAPER_CONTROLLER = Controller.incremental_nn
+
+
+def library_kind(controller: Any) -> ControllerKind:
+    """The library controller a pipeline controller runs (scratch is the incremental one)."""
+    c = Controller(controller)
+    return ControllerKind.incremental_nn if c is Controller.incremental_nn_scratch else ControllerKind(c.value)
+
+
+@dataclass
+class RunEntry:
+    """One executed run.
+
+    Attributes
+    ----------
+    case : str
+        The executed trajectory's name (``blocks_3_t4``: skill ``blocks_3`` at target 4).
+    skill : str
+        The case of the skill that was executed.
+    controller : str
+    file : str
+        The run's arrays, relative to the stage directory.
+    scene : str
+        ``plane`` or ``obstacle``.
+    n_blocks : int or None
+        Obstacle height of the scene.
+    target_index : int or None
+        Which of experiment 3's nine targets the skill was generalised to.
+    goal : list of float
+        The planned goal, task frame, metres.
+    samples, completed, diverged, violated, collisions, centres : run outcome
+        ``centres``: the network's size after the run (0 without a network).
+    reused_from : str or None
+        ``incremental_nn``: the trajectory whose learned network this run started from.
+    """
+
+    case: str
+    skill: str
+    controller: str
+    file: str
+    scene: str
+    n_blocks: int | None
+    target_index: int | None
+    goal: list[float]
+    samples: int
+    completed: bool
+    diverged: bool
+    violated: bool
+    collisions: int
+    centres: int
+    reused_from: str | None
+
+
+def target_case(skill: str, k: int) -> str:
+    """The name of a skill generalised to experiment 3's target ``k`` (k = 0..8 by y)."""
+    return f"{skill}_t{k}"
+
+
+def run_file(case: str, controller: str) -> str:
+    return f"{case}__{controller}.npz"
+
+
+def save_run(path: Path, arrays: Mapping[str, np.ndarray], flags: Mapping[str, int]) -> Path:
+    # ascontiguousarray would turn a 0-d scalar (force_gain) into shape (1,)
+    payload = {k: np.ascontiguousarray(v) if np.ndim(v) else np.asarray(v) for k, v in arrays.items()}
+    payload["flags"] = np.array([int(flags[f]) for f in FLAGS], dtype=np.int64)
+    payload["flag_names"] = np.array(FLAGS)
+    return artifacts.write_with(path, lambda tmp: np.savez_compressed(tmp, **payload))
+
+
+def load_run(path: Path) -> dict[str, Any]:
+    """A run's arrays, with ``flags`` unpacked into named entries."""
+    with np.load(path, allow_pickle=False) as npz:
+        out = {k: npz[k] for k in npz.files}
+    out.update({str(n): int(v) for n, v in zip(out["flag_names"], out["flags"])})
+    return out
+
+
+def save_summary(out: Path, methods: Sequence[str], runs: Sequence[RunEntry]) -> Path:
+    return artifacts.save_json(out / SUMMARY, {"methods": list(methods), "runs": list(runs)})
+
+
+def load_summary(stage_dir: Path) -> tuple[list[str], list[RunEntry]]:
+    raw = artifacts.load_json(stage_dir / SUMMARY)
+    return list(raw["methods"]), [RunEntry(**r) for r in raw["runs"]]
+
+
+def load_timings(stage_dir: Path) -> dict[str, Any]:
+    return artifacts.load_json(stage_dir / TIMINGS)
