@@ -173,6 +173,7 @@ stages:
     - idmp/control/_jit.py
     - idmp/control/controllers.py
     - idmp/control/envelope.py
+    - idmp/control/gains.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
@@ -231,6 +232,7 @@ stages:
     - idmp/control/_jit.py
     - idmp/control/controllers.py
     - idmp/control/envelope.py
+    - idmp/control/gains.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
@@ -296,6 +298,7 @@ stages:
     - idmp/control/_jit.py
     - idmp/control/controllers.py
     - idmp/control/envelope.py
+    - idmp/control/gains.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py

@@ -87,7 +87,8 @@ def main(argv: list[str] | None = None) -> None:
             ("mcap make_reader + mcap_ros2 DecoderFactory", lambda: count_mcap_ros2_reader(files)),
             ("mcap_ros2.reader.read_ros2_messages", lambda: count_read_ros2_messages(files)),
         ],
-        desc="throughput", leave=False,
+        desc="throughput",
+        leave=False,
     ):
         secs, n = _best(fn, args.repeat)
         rows.append((name, n, secs, n / secs))

@@ -35,7 +35,9 @@ DEFAULT_SWEEP = "experiment=letters idmp.max_increments=10,20 dmp.n_kernels=10,2
 
 def _run(args: list[str]) -> tuple[float, int]:
     """Wall seconds, and peak RSS (bytes) of the largest child so far: the first call measures its own."""
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH", "")])))
+    env = dict(
+        os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH", "")]))
+    )
     start = time.perf_counter()
     proc = subprocess.run(args, cwd=REPO, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - start
@@ -49,7 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sweep", default=DEFAULT_SWEEP, help="overrides of the 4-variant sweep")
     parser.add_argument("--skip-sweep", action="store_true")
-    parser.add_argument("--repeat", type=int, default=2, help="sweep timings: best of N (a shared machine is noisy)")
+    parser.add_argument(
+        "--repeat", type=int, default=2, help="sweep timings: best of N (a shared machine is noisy)"
+    )
     args = parser.parse_args(argv)
     load = os.getloadavg()[0]
     if load > 0.5:
@@ -61,20 +65,37 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="bench_pipeline_") as tmp:
         wall, peak = _run([*py, "stage=all", f"run_root={tmp}/runs", "progress=false"])
         results.update(default_stage_all_s=wall, default_peak_rss_mb=peak / 2**20)
-        print(f"stage=all (default experiment): {wall:.2f} s, peak RSS {peak / 2**20:.0f} MiB"
-              f"  [targets < 60 s, < 1536 MiB]")
+        print(
+            f"stage=all (default experiment): {wall:.2f} s, peak RSS {peak / 2**20:.0f} MiB"
+            f"  [targets < 60 s, < 1536 MiB]"
+        )
         if not args.skip_sweep:
             sweep = shlex.split(args.sweep)
             common = [*py, "-m", *sweep, f"run_root={tmp}/runs", "progress=false", "adopt=false"]
             serial = min(_run([*common, f"hydra.sweep.dir={tmp}/serial{i}"])[0] for i in range(args.repeat))
             parallel = min(
-                _run([*common, "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp}/joblib{i}"])[0]
+                _run(
+                    [
+                        *common,
+                        "hydra/launcher=joblib",
+                        "hydra.launcher.n_jobs=2",
+                        f"hydra.sweep.dir={tmp}/joblib{i}",
+                    ]
+                )[0]
                 for i in range(args.repeat)
             )
             n = sum(1 for p in Path(tmp, "joblib0").rglob("scores.csv") if p.parent.name != "score")
-            results.update(sweep_variants=n, sweep_serial_s=serial, sweep_joblib2_s=parallel, sweep_speedup=serial / parallel)
-            print(f"sweep of {n} variants ({args.sweep}): serial {serial:.2f} s, joblib n_jobs=2 {parallel:.2f} s, "
-                  f"speed-up {serial / parallel:.2f}x  [target >= 1.6x]")
+            results.update(
+                sweep_variants=n,
+                sweep_serial_s=serial,
+                sweep_joblib2_s=parallel,
+                sweep_speedup=serial / parallel,
+            )
+            print(
+                f"sweep of {n} variants ({args.sweep}): serial {serial:.2f} s, "
+                f"joblib n_jobs=2 {parallel:.2f} s, "
+                f"speed-up {serial / parallel:.2f}x  [target >= 1.6x]"
+            )
     out = REPO / "bench" / "results" / "bench_pipeline.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     results.update(load_before=load, load_after=os.getloadavg()[0])

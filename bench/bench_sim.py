@@ -31,7 +31,16 @@ from idmp.control import (
     PDController,
 )
 from idmp.control._jit import HAVE_NUMBA
-from pipeline.sim import Arm, ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse, joint_plan
+from pipeline.sim import (
+    Arm,
+    ArmGeometry,
+    ObstacleScene,
+    Placement,
+    WritingPlane,
+    execute,
+    inverse,
+    joint_plan,
+)
 from pipeline.sim.arm import GRAVITY
 from pipeline.sim.execute import resample
 from pipeline.sim.reference import letter_like, obstacle_like
@@ -67,8 +76,13 @@ def grown_network(min_centres: int, gains: NNGains, placement: Placement) -> Inc
     paths += [letter_like(2.0, size=s, skew=k) for s in (0.03, 0.04, 0.05) for k in (0.0, 0.5, 1.0)]
     for t, x in paths:
         tt, xx, xd, xdd = resample(t, x, 1e-3)
-        q, qd, _ = joint_plan(tt, placement.to_world(xx), geom, xd=placement.vector_to_world(xd),
-                              xdd=placement.vector_to_world(xdd))
+        q, qd, _ = joint_plan(
+            tt,
+            placement.to_world(xx),
+            geom,
+            xd=placement.vector_to_world(xd),
+            xdd=placement.vector_to_world(xdd),
+        )
         net.extend(np.hstack([q, qd]))
         if net.n_centres >= min_centres:
             break
@@ -88,7 +102,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model-error", type=float, default=0.2)
     ap.add_argument("--repeats", type=int, default=5, help="timed runs for the RTF (median)")
-    ap.add_argument("--sweep", action="store_true", help="also sweep all obstacle targets/heights and letters")
+    ap.add_argument(
+        "--sweep", action="store_true", help="also sweep all obstacle targets/heights and letters"
+    )
     args = ap.parse_args()
     placement = Placement()
 
@@ -100,8 +116,10 @@ def main() -> None:
     gains = NNGains()
     net = grown_network(300, gains, placement)
     t, x = letter_like(2.0)
-    print(f"2. execute() with incremental_nn, {net.n_centres} centres, 1 kHz, {args.repeats} runs: "
-          "RTF wall median [min..max] | RTF per CPU-second of this process | bare RTF just before")
+    print(
+        f"2. execute() with incremental_nn, {net.n_centres} centres, 1 kHz, {args.repeats} runs: "
+        "RTF wall median [min..max] | RTF per CPU-second of this process | bare RTF just before"
+    )
     for name, (tc, xc), scene in (
         ("letter (pen on the plane, force read every step)", letter_like(2.0), WritingPlane),
         ("obstacle (1 block)", obstacle_like(1), lambda: ObstacleScene(n_blocks=1)),
@@ -113,12 +131,16 @@ def main() -> None:
             r = execute(tc, xc, scene(), ctrl, progress=False, model_error=args.model_error)
             wall.append(r.rtf)
             cpu.append(r.cpu_rtf)
-        print(f"   {name:50s} {np.median(wall):5.1f} [{min(wall):.1f}..{max(wall):.1f}] | "
-              f"{np.median(cpu):5.1f} | {np.median(bare):5.1f}")
+        print(
+            f"   {name:50s} {np.median(wall):5.1f} [{min(wall):.1f}..{max(wall):.1f}] | "
+            f"{np.median(cpu):5.1f} | {np.median(bare):5.1f}"
+        )
 
     print(f"3. tracking with {args.model_error:.0%} nominal-model error")
-    print(f"   {'path':9s} {'controller':16s} {'RMSE mm':>8s} {'max|e|/bound':>12s} {'violations':>10s} "
-          f"{'viol. s':>7s} {'RTF':>6s}")
+    print(
+        f"   {'path':9s} {'controller':16s} {'RMSE mm':>8s} {'max|e|/bound':>12s} {'violations':>10s} "
+        f"{'viol. s':>7s} {'RTF':>6s}"
+    )
     cases = {
         "letter": (letter_like(2.0), WritingPlane),
         "obstacle": (obstacle_like(1), lambda: ObstacleScene(n_blocks=1)),
@@ -128,9 +150,11 @@ def main() -> None:
             r = execute(tc, xc, scene(), make(), progress=False, model_error=args.model_error)
             bound = np.where(r.e > 0, r.upper, -r.lower)
             m = r.metrics
-            print(f"   {name:9s} {cname:16s} {m['cartesian_rmse'] * 1e3:8.3f} "
-                  f"{np.max(np.abs(r.e) / bound):12.2f} {int(m['violations']):10d} "
-                  f"{m['violation_duration']:7.3f} {r.rtf:6.1f}")
+            print(
+                f"   {name:9s} {cname:16s} {m['cartesian_rmse'] * 1e3:8.3f} "
+                f"{np.max(np.abs(r.e) / bound):12.2f} {int(m['violations']):10d} "
+                f"{m['violation_duration']:7.3f} {r.rtf:6.1f}"
+            )
 
     print("4. first-second Cartesian RMSE of the next skill (mm), incremental_nn")
     sequences = {
@@ -155,13 +179,20 @@ def main() -> None:
     for name, ((p1, s1), (p2, s2)) in sequences.items():
         first = execute(*p1, s1(), IncrementalNNController(), progress=False, model_error=args.model_error)
         n_first = first.network.n_centres
-        reuse = execute(*p2, s2(), IncrementalNNController(network=first.network), progress=False,
-                        model_error=args.model_error)
+        reuse = execute(
+            *p2,
+            s2(),
+            IncrementalNNController(network=first.network),
+            progress=False,
+            model_error=args.model_error,
+        )
         scratch = execute(*p2, s2(), IncrementalNNController(), progress=False, model_error=args.model_error)
-        print(f"   {name:26s} {reuse.metrics['first_second_rmse'] * 1e3:8.4f} "
-              f"{scratch.metrics['first_second_rmse'] * 1e3:8.4f} "
-              f"{n_first:5d}->{reuse.network.n_centres:<5d} "
-              f"{int(reuse.metrics['violations'] + scratch.metrics['violations']):6d}")
+        print(
+            f"   {name:26s} {reuse.metrics['first_second_rmse'] * 1e3:8.4f} "
+            f"{scratch.metrics['first_second_rmse'] * 1e3:8.4f} "
+            f"{n_first:5d}->{reuse.network.n_centres:<5d} "
+            f"{int(reuse.metrics['violations'] + scratch.metrics['violations']):6d}"
+        )
 
     if args.sweep:
         sweep(args.model_error)
@@ -171,20 +202,28 @@ def sweep(model_error: float) -> None:
     """Envelope check of incremental_nn on every obstacle target and height, letters, model seeds."""
     print(f"5. sweep, incremental_nn, {model_error:.0%} model error: worst max|e|/bound, violations")
     worst, violations, runs, rmse = 0.0, 0, 0, []
-    cases = [(obstacle_like(h, tg), lambda h=h: ObstacleScene(n_blocks=h), 0) for h in (1, 2, 3)
-             for tg in TARGETS]
-    cases += [(letter_like(d, size=s, skew=k), WritingPlane, seed) for d in (1.5, 2.5)
-              for s, k in ((0.03, 0.0), (0.05, 1.0)) for seed in (0, 1, 2)]
+    cases = [
+        (obstacle_like(h, tg), lambda h=h: ObstacleScene(n_blocks=h), 0) for h in (1, 2, 3) for tg in TARGETS
+    ]
+    cases += [
+        (letter_like(d, size=s, skew=k), WritingPlane, seed)
+        for d in (1.5, 2.5)
+        for s, k in ((0.03, 0.0), (0.05, 1.0))
+        for seed in (0, 1, 2)
+    ]
     for (t, x), scene, seed in cases:
-        r = execute(t, x, scene(), IncrementalNNController(), progress=False, model_error=model_error,
-                    model_seed=seed)
+        r = execute(
+            t, x, scene(), IncrementalNNController(), progress=False, model_error=model_error, model_seed=seed
+        )
         bound = np.where(r.e > 0, r.upper, -r.lower)
         worst = max(worst, float(np.max(np.abs(r.e) / bound)))
         violations += int(r.metrics["violations"])
         rmse.append(r.metrics["cartesian_rmse"])
         runs += 1
-    print(f"   {runs} runs: worst max|e|/bound {worst:.2f}, violations {violations}, "
-          f"Cartesian RMSE median {np.median(rmse) * 1e3:.3f} mm, max {np.max(rmse) * 1e3:.3f} mm")
+    print(
+        f"   {runs} runs: worst max|e|/bound {worst:.2f}, violations {violations}, "
+        f"Cartesian RMSE median {np.median(rmse) * 1e3:.3f} mm, max {np.max(rmse) * 1e3:.3f} mm"
+    )
 
 
 if __name__ == "__main__":

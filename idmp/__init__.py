@@ -16,7 +16,16 @@ from .scaling import DegenerateGoalWarning, Scaling
 from .transition import TransitionState, Zeta
 
 __all__ = [
-    "DMP", "DMPPlus", "IDMP", "Primitive", "TransitionState", "load",
-    "Placement", "Scaling", "Solver", "Zeta", "DegenerateGoalWarning",
+    "DMP",
+    "DMPPlus",
+    "IDMP",
+    "Primitive",
+    "TransitionState",
+    "load",
+    "Placement",
+    "Scaling",
+    "Solver",
+    "Zeta",
+    "DegenerateGoalWarning",
 ]
 __version__ = "0.1.0"

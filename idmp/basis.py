@@ -14,7 +14,7 @@ import numpy as np
 TINY = 1e-300  # keeps sum(phi) > 0 where every kernel has underflowed
 
 
-class Placement(str, enum.Enum):
+class Placement(enum.StrEnum):
     """Where the kernels go: evenly spaced in time (:func:`kernel_centres`), or at random
     (:func:`random_kernels`)."""
 
@@ -30,7 +30,10 @@ def kernel_centres(n_kernels: int, o: float) -> np.ndarray:
 def kernel_widths(centres: np.ndarray, overlap: float) -> np.ndarray:
     """Widths such that neighbouring kernels cross at height ``overlap``.
 
-    .. math:: \\varphi_i(c_{i+1}) = \\text{overlap} \\Rightarrow h_i = -\\ln(\\text{overlap}) / (c_{i+1} - c_i)^2
+    .. math::
+
+        \\varphi_i(c_{i+1}) = \\text{overlap}
+        \\Rightarrow h_i = -\\ln(\\text{overlap}) / (c_{i+1} - c_i)^2
 
     The last kernel takes the width of its neighbour. A single kernel gets ``h = -ln(overlap)``
     (unit spacing), i.e. a broad kernel over the whole phase range.
@@ -42,7 +45,9 @@ def kernel_widths(centres: np.ndarray, overlap: float) -> np.ndarray:
     return -np.log(overlap) / spacing**2
 
 
-def random_kernels(n_kernels: int, o: float, overlap: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def random_kernels(
+    n_kernels: int, o: float, overlap: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
     """Random centres and widths, as the paper's experiment 1 uses.
 
     Centres are drawn uniformly in time over the movement (then mapped to phase); widths are the

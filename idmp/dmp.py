@@ -176,7 +176,7 @@ class DMP(Primitive):
             phases.append(s)
         return np.concatenate(phases), np.concatenate(targets)
 
-    def fit(self, t, x, xd=None, xdd=None) -> "DMP":
+    def fit(self, t, x, xd=None, xdd=None) -> DMP:
         """Learn :math:`\\theta` from one or several demonstrations, eq. (4).
 
         Parameters
@@ -228,7 +228,7 @@ class DMP(Primitive):
         return params, arrays
 
     @classmethod
-    def from_state(cls, params: dict, arrays, prefix: str = "") -> "DMP":
+    def from_state(cls, params: dict, arrays, prefix: str = "") -> DMP:
         """Inverse of :meth:`get_state`: a fitted model of the kind ``params["kind"]`` names."""
         kind = persistence.kind_class(params["kind"], DMP)
         explicit = {name: arrays.get(prefix + name) for name in ("centres", "widths")}

@@ -6,7 +6,8 @@ kernels are truncated to exactly zero outside :math:`h_i (s - c_i)^2 \\le k_t^2`
 .. math::
 
     f(s) = \\frac{\\sum_i \\tilde\\psi_i(s) (w_i s + b_i)}{\\sum_i \\tilde\\psi_i(s)}, \\qquad
-    \\tilde\\psi_i(s) = \\begin{cases} \\varphi_i(s) & h_i (s - c_i)^2 \\le k_t^2 \\\\ 0 & \\text{otherwise} \\end{cases}
+    \\tilde\\psi_i(s) = \\begin{cases} \\varphi_i(s) & h_i (s - c_i)^2 \\le k_t^2 \\\\
+    0 & \\text{otherwise} \\end{cases}
 
 (scaled by the same forcing gain as the DMP, eq. 1). With ``solver="local"`` (the DMP+ paper's
 choice) each kernel's :math:`(w_i, b_i)` is fitted by weighted least squares with weights
@@ -33,7 +34,7 @@ from .validation import check_choice, check_demos, check_positive, keyword_defau
 
 # "global" is a Python keyword, so the members are given by name -> value (members Solver.local and
 # Solver["global"]), which keeps every member's name equal to its value as for the other choices.
-Solver = enum.Enum("Solver", {"local": "local", "global": "global"}, type=str, module=__name__)
+Solver = enum.StrEnum("Solver", {"local": "local", "global": "global"}, module=__name__)
 Solver.__doc__ = "How DMP+ fits its local models: per kernel (the DMP+ paper's LWR) or by one least squares."
 
 
@@ -79,7 +80,8 @@ class DMPPlus(DMP):
         return np.where(inside, self.kernels(s), 0.0)
 
     def features(self, s: np.ndarray) -> np.ndarray:
-        """Design matrix ``[psi~ s / sum psi~ | psi~ / sum psi~]``, shape (T, 2 n); zero rows where no kernel is active."""
+        """Design matrix ``[psi~ s / sum psi~ | psi~ / sum psi~]``, shape (T, 2 n); zero rows where no
+        kernel is active."""
         psi = self.truncated_kernels(s)
         total = psi.sum(axis=1)
         normalised = np.divide(psi, total[:, None], out=np.zeros_like(psi), where=total[:, None] > 0)
@@ -88,9 +90,13 @@ class DMPPlus(DMP):
     def _solve(self, features: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
         if self.solver == Solver["global"]:
             return np.linalg.lstsq(features, target, rcond=None)[0]
-        return self._local_fit(s, target, np.arange(self.n_kernels), np.zeros((2 * self.n_kernels, target.shape[1])))
+        return self._local_fit(
+            s, target, np.arange(self.n_kernels), np.zeros((2 * self.n_kernels, target.shape[1]))
+        )
 
-    def _local_fit(self, s: np.ndarray, target: np.ndarray, kernels: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    def _local_fit(
+        self, s: np.ndarray, target: np.ndarray, kernels: np.ndarray, weights: np.ndarray
+    ) -> np.ndarray:
         """Weighted least squares of ``target ~ w_i s + b_i`` with weights psi~_i, for the given kernels."""
         psi = self.truncated_kernels(s)
         n = self.n_kernels
@@ -110,7 +116,7 @@ class DMPPlus(DMP):
         half = self.truncation / np.sqrt(self.widths_)
         return self.centres_ - half, self.centres_ + half
 
-    def modify(self, t, x, changed) -> "DMPPlus":
+    def modify(self, t, x, changed) -> DMPPlus:
         """Adapt the skill to a modified trajectory, refitting only the kernels it concerns.
 
         Parameters
@@ -137,7 +143,10 @@ class DMPPlus(DMP):
             changed = (t_abs >= changed[0]) & (t_abs <= changed[1])
         changed = np.asarray(changed, dtype=bool)
         if changed.shape != (demo.t.size,):
-            raise ValueError(f"changed must be a boolean mask of shape ({demo.t.size},) or a (t_start, t_end) window, got shape {changed.shape}")
+            raise ValueError(
+                f"changed must be a boolean mask of shape ({demo.t.size},) or a (t_start, t_end) window, "
+                f"got shape {changed.shape}"
+            )
         s, target = self.targets(demos)
         low, high = self.support()
         s_changed = s[changed]

@@ -61,9 +61,7 @@ def _as_float_array(x: object, name: str) -> np.ndarray:
     """Convert ``x`` to a floating (or complex) ndarray, rejecting junk."""
     arr = np.asarray(x)
     if arr.dtype.kind not in "biufc":
-        raise ValueError(
-            f"{name} must be a real or complex numeric array; got dtype {arr.dtype}"
-        )
+        raise ValueError(f"{name} must be a real or complex numeric array; got dtype {arr.dtype}")
     # Work in double precision: the default tolerance assumes float64 round-off.
     arr = arr.astype(np.result_type(arr.dtype, np.float64), copy=False)
     if not np.all(np.isfinite(arr)):
@@ -74,20 +72,11 @@ def _as_float_array(x: object, name: str) -> np.ndarray:
 def _check_rcond(rcond: float | None) -> None:
     if rcond is None:
         return
-    if (
-        isinstance(rcond, bool)
-        or not isinstance(rcond, numbers.Real)
-        or not np.isfinite(rcond)
-        or rcond < 0
-    ):
-        raise ValueError(
-            f"rcond must be None or a finite non-negative real number; got {rcond!r}"
-        )
+    if isinstance(rcond, bool) or not isinstance(rcond, numbers.Real) or not np.isfinite(rcond) or rcond < 0:
+        raise ValueError(f"rcond must be None or a finite non-negative real number; got {rcond!r}")
 
 
-def _validate_base(
-    A: object, A_pinv: object, a: object
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _validate_base(A: object, A_pinv: object, a: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Validate ``A``, ``A_pinv`` and ``a``; return them as arrays, ``a`` as (N, k)."""
     A = _as_float_array(A, "A")
     if A.ndim != 2:
@@ -102,8 +91,7 @@ def _validate_base(
     a = _as_float_array(a, "a")
     if a.ndim not in (1, 2) or a.shape[0] != N:
         raise ValueError(
-            f"a has shape {a.shape}; expected (N,) or (N, k) with N = {N} "
-            f"(the number of rows of A)"
+            f"a has shape {a.shape}; expected (N,) or (N, k) with N = {N} (the number of rows of A)"
         )
     if a.ndim == 1:
         a = a[:, None]
@@ -342,8 +330,7 @@ def lstsq_append(
     Y = _as_float_array(Y, "Y")
     if Y.ndim not in (1, 2) or Y.shape[0] != N:
         raise ValueError(
-            f"Y has shape {Y.shape}; expected (N,) or (N, r) with N = {N} "
-            f"(the number of rows of A)"
+            f"Y has shape {Y.shape}; expected (N,) or (N, r) with N = {N} (the number of rows of A)"
         )
     W = _as_float_array(W, "W")
     expected_W = (n,) + Y.shape[1:]

@@ -47,7 +47,11 @@ from .validation import Demo, check_choice, check_count, check_demos, check_posi
 
 
 def modification_weights(
-    Psi: np.ndarray, Psi_pinv: np.ndarray, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray,
+    Psi: np.ndarray,
+    Psi_pinv: np.ndarray,
+    gamma: np.ndarray,
+    upsilon: np.ndarray,
+    delta_f: np.ndarray,
     rcond: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Weights :math:`\\theta_C, \\theta_U` of eq. (24) (eq. 29: several right-hand sides), by Lemma 1.
@@ -163,7 +167,7 @@ class IDMP:
         self.beta_e_ = np.append(self.beta_e_, b)
 
     # -- growth -----------------------------------------------------------------------------
-    def fit(self, t, x, xd=None, xdd=None) -> "IDMP":
+    def fit(self, t, x, xd=None, xdd=None) -> IDMP:
         """Grow towards one new trajectory (or several demonstrations of it), Algorithm 1.
 
         Continues from the current increments: a skill that was grown (or loaded) before keeps
@@ -171,7 +175,7 @@ class IDMP:
         """
         return self._grow({"": check_demos(t, x, xd, xdd)})
 
-    def fit_styles(self, t, styles: dict, xd: dict | None = None, xdd: dict | None = None) -> "IDMP":
+    def fit_styles(self, t, styles: dict, xd: dict | None = None, xdd: dict | None = None) -> IDMP:
         """Grow towards several styles at once with common features, eqs. (25)-(29).
 
         ``styles`` maps a name to a trajectory (or a list of demonstrations); ``t`` is one time
@@ -182,16 +186,18 @@ class IDMP:
         demos = {}
         for name, x in styles.items():
             tk = t[name] if isinstance(t, dict) else t
-            demos[str(name)] = check_demos(tk, x, None if xd is None else xd[name], None if xdd is None else xdd[name])
+            demos[str(name)] = check_demos(
+                tk, x, None if xd is None else xd[name], None if xdd is None else xdd[name]
+            )
         return self._grow(demos)
 
-    def _grow(self, targets: dict[str, list[Demo]]) -> "IDMP":
+    def _grow(self, targets: dict[str, list[Demo]]) -> IDMP:
         # Growth works on small matrices (T x m, m <= a few dozen), where BLAS threads cost more
         # in synchronisation than they gain: run it single-threaded.
         with threadpool_limits(limits=1, user_api="blas"):
             return self._grow_single_threaded(targets)
 
-    def _grow_single_threaded(self, targets: dict[str, list[Demo]]) -> "IDMP":
+    def _grow_single_threaded(self, targets: dict[str, list[Demo]]) -> IDMP:
         dmp = self.dmp
         names = list(targets)
         for demos in targets.values():
@@ -201,20 +207,33 @@ class IDMP:
         # other demonstrations' targets are interpolated onto it in phase. Averaging the targets of
         # demonstrations on one grid gives the same least-squares solution as stacking them.
         s = phase(targets[names[0]][0].t, targets[names[0]][0].t[-1], dmp.o)
-        delta_f = np.concatenate([self._mean_target(demos, s) - dmp.forcing(s) for demos in targets.values()], axis=1)
+        delta_f = np.concatenate(
+            [self._mean_target(demos, s) - dmp.forcing(s) for demos in targets.values()], axis=1
+        )
         phi = dmp.kernels(s)
         phi_sum = phi.sum(axis=1)
         Psi = normalized_features(phi, s)
         Psi_pinv = np.linalg.pinv(Psi)
         goals = np.stack([self._target_summary(demos) for demos in targets.values()])
         checks = [
-            (name, demo.t, demo.x, start_velocity(demo), demo.t.size == s.size and np.allclose(phase(demo.t, demo.t[-1], dmp.o), s, rtol=1e-12, atol=0))
-            for name, demos in targets.items() for demo in demos
+            (
+                name,
+                demo.t,
+                demo.x,
+                start_velocity(demo),
+                demo.t.size == s.size
+                and np.allclose(phase(demo.t, demo.t[-1], dmp.o), s, rtol=1e-12, atol=0),
+            )
+            for name, demos in targets.items()
+            for demo in demos
         ]
 
         if self.styles_ != names:
             if self.n_increments_:  # the stored transition states are per style: their names must stay
-                raise ValueError(f"this skill was grown with styles {self.styles_}; continue with the same styles, got {names}")
+                raise ValueError(
+                    f"this skill was grown with styles {self.styles_}; "
+                    f"continue with the same styles, got {names}"
+                )
             self.styles_ = names
         eta = enhancement_nodes(phi, self.W_e_, self.beta_e_, self.zeta)
         f_grown = None
@@ -224,12 +243,20 @@ class IDMP:
         error = self._error(checks, f_grown)
         errors = [error] if self.errors_.size == 0 else []
         S, n, d = len(names), dmp.n_kernels, self._d
-        for _ in tqdm(range(self.max_increments), desc="IDMP increments", unit="node", disable=not self.progress, leave=False):
+        for _ in tqdm(
+            range(self.max_increments),
+            desc="IDMP increments",
+            unit="node",
+            disable=not self.progress,
+            leave=False,
+        ):
             if self.tol is not None and error < self.tol:
                 break
             self._add_node()
             # Only the new node's activations are new; the normalisation of all of them changes.
-            eta = np.column_stack([eta, enhancement_nodes(phi, self.W_e_[:, -1:], self.beta_e_[-1:], self.zeta)])
+            eta = np.column_stack(
+                [eta, enhancement_nodes(phi, self.W_e_[:, -1:], self.beta_e_[-1:], self.zeta)]
+            )
             gamma, upsilon = incremental_features(phi_sum, s, eta)
             theta_C, theta_U = modification_weights(Psi, Psi_pinv, gamma, upsilon, delta_f, self.rcond)
             self._theta_C.append(theta_C.reshape(n, S, d).transpose(1, 0, 2))
@@ -247,7 +274,11 @@ class IDMP:
             sk, fk = self.dmp.targets([demo])
             same_grid = sk.size == s.size and np.allclose(sk, s, rtol=1e-12, atol=0)
             # Phase decreases with time; np.interp wants increasing abscissae.
-            targets.append(fk if same_grid else np.column_stack([np.interp(s, sk[::-1], fk[::-1, i]) for i in range(fk.shape[1])]))
+            targets.append(
+                fk
+                if same_grid
+                else np.column_stack([np.interp(s, sk[::-1], fk[::-1, i]) for i in range(fk.shape[1])])
+            )
         return np.mean(targets, axis=0)
 
     @staticmethod
@@ -262,7 +293,10 @@ class IDMP:
         """Forcing term of the current state of every style on the common phase grid, eq. (22)."""
         f = Psi @ self.dmp.weights_
         m = self.n_increments_
-        return {name: grown_forcing(f, Psi, gamma, upsilon, self._theta_C[m - 1][k], self._theta_U[m - 1][k]) for k, name in enumerate(names)}
+        return {
+            name: grown_forcing(f, Psi, gamma, upsilon, self._theta_C[m - 1][k], self._theta_U[m - 1][k])
+            for k, name in enumerate(names)
+        }
 
     def _error(self, checks: list[tuple], f_grown: dict[str, np.ndarray] | None) -> float:
         """Stop criterion of Algorithm 1, :math:`e = \\sum |x - x^N|`, of the current state.
@@ -284,16 +318,25 @@ class IDMP:
         """Transition state ``m``: the original DMP itself for ``m = 0``, else a :class:`TransitionState`."""
         m = check_count(m, "m", minimum=0)
         if m > self.n_increments_:
-            raise ValueError(f"transition state m = {m} does not exist: this skill has {self.n_increments_} increments")
+            raise ValueError(
+                f"transition state m = {m} does not exist: this skill has {self.n_increments_} increments"
+            )
         if m == 0:
             return self.dmp
         k = self._style_index(style)
         summary = self._targets[m - 1][k]
         d = self._d
         return TransitionState(
-            self.dmp, self.W_e_[:, :m], self.beta_e_[:m], self.zeta,
-            self._theta_C[m - 1][k], self._theta_U[m - 1][k],
-            x0=summary[:d], g=summary[d:2 * d], xd0=summary[2 * d:3 * d], tau=summary[-1],
+            self.dmp,
+            self.W_e_[:, :m],
+            self.beta_e_[:m],
+            self.zeta,
+            self._theta_C[m - 1][k],
+            self._theta_U[m - 1][k],
+            x0=summary[:d],
+            g=summary[d : 2 * d],
+            xd0=summary[2 * d : 3 * d],
+            tau=summary[-1],
         )
 
     def _style_index(self, style: str | None) -> int:
@@ -325,8 +368,16 @@ class IDMP:
             return sa
         mix = lambda p, q: (1.0 - alpha) * p + alpha * q  # noqa: E731
         return TransitionState(
-            self.dmp, sa.W_e, sa.beta_e, self.zeta, mix(sa.theta_C, sb.theta_C), mix(sa.theta_U, sb.theta_U),
-            x0=mix(sa.x0_, sb.x0_), g=mix(sa.g_, sb.g_), xd0=mix(sa.xd0_, sb.xd0_), tau=mix(sa.tau_, sb.tau_),
+            self.dmp,
+            sa.W_e,
+            sa.beta_e,
+            self.zeta,
+            mix(sa.theta_C, sb.theta_C),
+            mix(sa.theta_U, sb.theta_U),
+            x0=mix(sa.x0_, sb.x0_),
+            g=mix(sa.g_, sb.g_),
+            xd0=mix(sa.xd0_, sb.xd0_),
+            tau=mix(sa.tau_, sb.tau_),
         )
 
     def rollout(self, t, *args, **kwargs):
@@ -345,18 +396,25 @@ class IDMP:
         for m in range(M):
             theta_U[m, :, : m + 1] = self._theta_U[m]
         arrays.update(
-            W_e=self.W_e_, beta_e=self.beta_e_, errors=self.errors_,
-            theta_C=np.array(self._theta_C).reshape(M, S, n, d), theta_U=theta_U,
+            W_e=self.W_e_,
+            beta_e=self.beta_e_,
+            errors=self.errors_,
+            theta_C=np.array(self._theta_C).reshape(M, S, n, d),
+            theta_U=theta_U,
             targets=np.array(self._targets).reshape(M, S, 3 * d + 1),
         )
         settings = dict(
-            max_increments=self.max_increments, tol=self.tol, zeta=self.zeta,
-            feature_scale=self.feature_scale, seed=self.seed, rcond=self.rcond,
+            max_increments=self.max_increments,
+            tol=self.tol,
+            zeta=self.zeta,
+            feature_scale=self.feature_scale,
+            seed=self.seed,
+            rcond=self.rcond,
         )
         persistence.save(path, FORMAT, {"dmp": dmp_params, "idmp": settings, "styles": self.styles_}, arrays)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "IDMP":
+    def load(cls, path: str | os.PathLike) -> IDMP:
         """Read a skill written by :meth:`save`; it can keep growing with :meth:`fit`.
 
         A file of another kind is refused (:func:`idmp.load` reads any kind).

@@ -8,8 +8,8 @@ dimension,
 
 with the known input :math:`u = K g + P(s) + S f(s)`. Holding ``u`` piecewise linear between
 samples (first-order hold) makes the discretisation exact for that input, and the resulting
-second-order recurrence (closed-form coefficients) is run by :func:`scipy.signal.lfilter` (compiled) over all samples and
-dimensions at once, instead of a Python loop over time steps.
+second-order recurrence (closed-form coefficients) is run by :func:`scipy.signal.lfilter` (compiled)
+over all samples and dimensions at once, instead of a Python loop over time steps.
 """
 
 from __future__ import annotations
@@ -72,12 +72,15 @@ def _foh_filters(dt: float, tau: float, K: float, D: float):
 
 
 def _initial_conditions(den: np.ndarray, y_past: np.ndarray) -> np.ndarray:
-    """``lfilter`` state (transposed direct form II) reproducing outputs ``y[-1], y[-2]`` with zero past input."""
+    """``lfilter`` state (transposed direct form II) reproducing outputs ``y[-1], y[-2]`` with zero
+    past input."""
     a1, a2 = den[1] / den[0], den[2] / den[0]
     return np.stack([-a1 * y_past[0] - a2 * y_past[1], -a2 * y_past[0]])
 
 
-def integrate_uniform(dt: float, u: np.ndarray, x0: np.ndarray, v0: np.ndarray, tau: float, K: float, D: float) -> tuple[np.ndarray, np.ndarray]:
+def integrate_uniform(
+    dt: float, u: np.ndarray, x0: np.ndarray, v0: np.ndarray, tau: float, K: float, D: float
+) -> tuple[np.ndarray, np.ndarray]:
     r"""Integrate the transformation system on a uniform grid with exact first-order hold.
 
     Parameters
@@ -112,7 +115,9 @@ def is_uniform(t: np.ndarray) -> bool:
     return steps.size == 0 or bool(np.all(np.abs(steps - steps.mean()) <= _UNIFORM_RTOL * steps.mean()))
 
 
-def integrate(t: np.ndarray, input_at, x0: np.ndarray, v0: np.ndarray, tau: float, K: float, D: float) -> tuple[np.ndarray, np.ndarray]:
+def integrate(
+    t: np.ndarray, input_at, x0: np.ndarray, v0: np.ndarray, tau: float, K: float, D: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Integrate on any increasing grid ``t`` (starting at 0); ``input_at(t) -> (T, d)`` gives ``u``.
 
     A uniform grid is integrated directly. A non-uniform one is integrated on a uniform grid

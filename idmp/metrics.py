@@ -27,7 +27,8 @@ def mse(a, b) -> float:
 
 
 def rmse(a, b) -> float:
-    """Root mean squared Euclidean distance: :math:`\\sqrt{\\frac{1}{T}\\sum_k \\lVert a_k - b_k \\rVert^2}`."""
+    """Root mean squared Euclidean distance:
+    :math:`\\sqrt{\\frac{1}{T}\\sum_k \\lVert a_k - b_k \\rVert^2}`."""
     a, b = _pair(a, b)
     return float(np.sqrt(np.mean(np.sum((a - b) ** 2, axis=1))))
 
@@ -49,12 +50,15 @@ def dtw_distance(a, b) -> float:
     a = np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=float)))
     b = np.ascontiguousarray(np.atleast_2d(np.asarray(b, dtype=float)))
     if a.shape[1] != b.shape[1]:
-        raise ValueError(f"trajectories must have the same number of dimensions, got {a.shape[1]} and {b.shape[1]}")
+        raise ValueError(
+            f"trajectories must have the same number of dimensions, got {a.shape[1]} and {b.shape[1]}"
+        )
     return float(dtw_ndim.distance(a, b, use_c=True))
 
 
 def jerk_cost(t, x) -> float:
-    """Integrated squared jerk :math:`\\int \\lVert \\dddot x \\rVert^2 dt` (finite differences), a smoothness measure."""
+    """Integrated squared jerk :math:`\\int \\lVert \\dddot x \\rVert^2 dt` (finite differences), a
+    smoothness measure."""
     t = np.asarray(t, dtype=float)
     x = np.atleast_2d(np.asarray(x, dtype=float))
     jerk = x

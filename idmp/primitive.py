@@ -71,7 +71,14 @@ class Primitive(ABC):
         return scaling.forcing_gain(self.scaling, x0, g, self.K, self.degenerate_, self.reference_)
 
     def rollout(
-        self, t, x0=None, g=None, tau=None, xd0=None, *, derivatives: bool = False,
+        self,
+        t,
+        x0=None,
+        g=None,
+        tau=None,
+        xd0=None,
+        *,
+        derivatives: bool = False,
         forcing_values: np.ndarray | None = None,
     ):
         """Integrate eq. (1) over the sample times ``t``, generalising start, goal and duration.

@@ -29,7 +29,7 @@ import warnings
 import numpy as np
 
 
-class Scaling(str, enum.Enum):
+class Scaling(enum.StrEnum):
     """Scaling of the forcing term with a new start and goal (see the module docstring)."""
 
     diagonal = "diagonal"
@@ -41,7 +41,9 @@ class DegenerateGoalWarning(UserWarning):
     """A dimension's demonstrated start and goal coincide, so it is not scaled by ``g - x0``."""
 
 
-def degenerate_dimensions(scaling: str, starts: np.ndarray, goals: np.ndarray, ranges: np.ndarray, tol: float) -> np.ndarray:
+def degenerate_dimensions(
+    scaling: str, starts: np.ndarray, goals: np.ndarray, ranges: np.ndarray, tol: float
+) -> np.ndarray:
     """Dimensions that cannot be scaled by ``g - x0`` (arrays of shape (K, d) -> mask (d,)).
 
     For ``"diagonal"``: where ``|g_i - x0_i| <= tol * range_i`` in any demonstration. For
@@ -52,7 +54,9 @@ def degenerate_dimensions(scaling: str, starts: np.ndarray, goals: np.ndarray, r
     if scaling == Scaling.diagonal:
         return np.any(np.abs(goals - starts) <= tol * np.maximum(ranges, tiny), axis=0)
     if scaling == Scaling.rotation:
-        short = np.linalg.norm(goals - starts, axis=1) <= tol * np.maximum(np.linalg.norm(ranges, axis=1), tiny)
+        short = np.linalg.norm(goals - starts, axis=1) <= tol * np.maximum(
+            np.linalg.norm(ranges, axis=1), tiny
+        )
         return np.full(starts.shape[1], bool(short.any()))
     return np.zeros(starts.shape[1], dtype=bool)
 
@@ -98,7 +102,9 @@ def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(d) - plane + cos * plane + sin * (np.outer(v, u) - np.outer(u, v))
 
 
-def forcing_gain(scaling: str, x0: np.ndarray, g: np.ndarray, K: float, degenerate: np.ndarray, reference: np.ndarray) -> np.ndarray:
+def forcing_gain(
+    scaling: str, x0: np.ndarray, g: np.ndarray, K: float, degenerate: np.ndarray, reference: np.ndarray
+) -> np.ndarray:
     """Gain matrix :math:`S` (d, d) of the forcing term for start ``x0`` and goal ``g``.
 
     ``reference`` is the demonstrated :math:`g - x_0` (its direction is the rotation's origin).

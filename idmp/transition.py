@@ -36,7 +36,7 @@ from .primitive import Primitive
 from .validation import check_choice
 
 
-class Zeta(str, enum.Enum):
+class Zeta(enum.StrEnum):
     """Transformation :math:`\\zeta` of the enhancement nodes, eq. (11); both keep :math:`\\eta > 0`."""
 
     logistic = "logistic"
@@ -71,7 +71,11 @@ def incremental_features(
 
 
 def grown_forcing(
-    f: np.ndarray, Psi: np.ndarray, gamma: np.ndarray, upsilon: np.ndarray, theta_C: np.ndarray,
+    f: np.ndarray,
+    Psi: np.ndarray,
+    gamma: np.ndarray,
+    upsilon: np.ndarray,
+    theta_C: np.ndarray,
     theta_U: np.ndarray,
 ) -> np.ndarray:
     """Grown forcing term, eq. (22): :math:`f + (1/\\Gamma - 1)(\\Psi\\theta_C - \\Upsilon\\theta_U)`."""
@@ -105,8 +109,17 @@ class TransitionState(Primitive):
     """
 
     def __init__(
-        self, base: DMP, W_e: np.ndarray, beta_e: np.ndarray, zeta: Zeta | str, theta_C: np.ndarray,
-        theta_U: np.ndarray, x0, g, tau: float, xd0,
+        self,
+        base: DMP,
+        W_e: np.ndarray,
+        beta_e: np.ndarray,
+        zeta: Zeta | str,
+        theta_C: np.ndarray,
+        theta_U: np.ndarray,
+        x0,
+        g,
+        tau: float,
+        xd0,
     ) -> None:
         self.base = base
         self.W_e, self.beta_e = W_e, beta_e
@@ -141,8 +154,13 @@ class TransitionState(Primitive):
         """Write the state and its base DMP to exactly ``path``, one portable ``.npz`` file."""
         params, arrays = self.base.get_state(prefix="dmp.")
         arrays.update(
-            W_e=self.W_e, beta_e=self.beta_e, theta_C=self.theta_C, theta_U=self.theta_U,
-            x0=self.x0_, g=self.g_, xd0=self.xd0_,
+            W_e=self.W_e,
+            beta_e=self.beta_e,
+            theta_C=self.theta_C,
+            theta_U=self.theta_U,
+            x0=self.x0_,
+            g=self.g_,
+            xd0=self.xd0_,
         )
         state = {"zeta": self.zeta, "tau": self.tau_}
         persistence.save(path, FORMAT, {"dmp": params, "state": state}, arrays)
@@ -150,9 +168,16 @@ class TransitionState(Primitive):
 
 def _read(meta: dict, arrays) -> TransitionState:
     return TransitionState(
-        DMP.from_state(meta["dmp"], arrays, prefix="dmp."), arrays["W_e"], arrays["beta_e"],
-        meta["state"]["zeta"], arrays["theta_C"], arrays["theta_U"],
-        x0=arrays["x0"], g=arrays["g"], tau=meta["state"]["tau"], xd0=arrays["xd0"],
+        DMP.from_state(meta["dmp"], arrays, prefix="dmp."),
+        arrays["W_e"],
+        arrays["beta_e"],
+        meta["state"]["zeta"],
+        arrays["theta_C"],
+        arrays["theta_U"],
+        x0=arrays["x0"],
+        g=arrays["g"],
+        tau=meta["state"]["tau"],
+        xd0=arrays["xd0"],
     )
 
 

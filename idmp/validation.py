@@ -1,4 +1,5 @@
-"""Argument checks shared by the library's public functions: each failure is a ValueError that says what is wrong."""
+"""Argument checks shared by the library's public functions: each failure is a ValueError that says
+what is wrong."""
 
 from __future__ import annotations
 
@@ -32,7 +33,10 @@ def check_time(t, name: str = "t") -> np.ndarray:
     steps = np.diff(t)
     if np.any(steps <= 0):
         i = int(np.flatnonzero(steps <= 0)[0])
-        raise ValueError(f"{name} must be strictly increasing, but {name}[{i + 1}] = {t[i + 1]!r} <= {name}[{i}] = {t[i]!r}")
+        raise ValueError(
+            f"{name} must be strictly increasing, but "
+            f"{name}[{i + 1}] = {t[i + 1]!r} <= {name}[{i}] = {t[i]!r}"
+        )
     return t
 
 

@@ -68,7 +68,9 @@ def publish_results(rd: RunDir) -> None:
 def execute(cfg: DictConfig, run_path: Path, recording_id: str, search: list[Path]) -> list[str]:
     """Run the selected stages in ``run_path``; always rebuild the recording of what is complete."""
     try:
-        names = registry.select(OmegaConf.to_object(cfg.stage) if OmegaConf.is_config(cfg.stage) else cfg.stage)
+        names = registry.select(
+            OmegaConf.to_object(cfg.stage) if OmegaConf.is_config(cfg.stage) else cfg.stage
+        )
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     rd = RunDir(run_path, registry.specs(), stage_keys(cfg, registry.specs()))

@@ -40,14 +40,17 @@ def resample(x: np.ndarray, n: int) -> np.ndarray:
     return np.column_stack([np.interp(v, u, x[:, k]) for k in range(x.shape[1])])
 
 
-def mse_ratios(experiment: str, base_demo: np.ndarray, grown: Sequence[Rollout],
-               base_rollouts: Sequence[Rollout]) -> list[Score]:
+def mse_ratios(
+    experiment: str, base_demo: np.ndarray, grown: Sequence[Rollout], base_rollouts: Sequence[Rollout]
+) -> list[Score]:
     """``mse_ratio_pct`` and ``mse_ratio_base_pct`` of every grown style."""
     start = {r.case: r for r in base_rollouts}
     out = []
     for r in grown:
         mse_grown = mse(r.y, r.target)
-        out.append(Score(experiment, r.case, r.label, "mse_ratio_pct", 100.0 * mse_grown / mse(base_demo, r.target)))
+        out.append(
+            Score(experiment, r.case, r.label, "mse_ratio_pct", 100.0 * mse_grown / mse(base_demo, r.target))
+        )
         if r.case in start:
             ratio = 100.0 * mse_grown / mse(start[r.case].y, r.target)
             out.append(Score(experiment, r.case, r.label, "mse_ratio_base_pct", ratio))
@@ -77,7 +80,9 @@ def interpolation_checks(experiment: str, blend_list: Sequence[Blend]) -> list[S
         if len(rs) < 3 or float(rs[0].alpha) != 0.0 or float(rs[-1].alpha) != 1.0:
             continue  # the check needs both end styles and at least two steps
         ratio = interp_step_ratio([r.y for r in rs])
-        out.append(Score(experiment, blends.pair_case(a, b), Method.idmp.value, "max_interp_step_ratio", ratio))
+        out.append(
+            Score(experiment, blends.pair_case(a, b), Method.idmp.value, "max_interp_step_ratio", ratio)
+        )
     return out
 
 
@@ -96,8 +101,9 @@ def clearance(points: np.ndarray, boxes: Sequence[Box]) -> float:
     return float(min(np.min(box_distance(points, b)) for b in boxes))
 
 
-def plan_checks(experiment: str, case: str, method: str, plans: np.ndarray, h: int,
-                task: ObstacleTask = OBSTACLE) -> list[Score]:
+def plan_checks(
+    experiment: str, case: str, method: str, plans: np.ndarray, h: int, task: ObstacleTask = OBSTACLE
+) -> list[Score]:
     """Clearance, collision and goal error of the planned paths to the nine targets (one row each, case
     ``<case>_t<k>``, k = 0..8 by y, as ``simulate`` names them) and their worst case over the targets
     (case ``<case>``)."""

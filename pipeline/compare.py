@@ -111,7 +111,14 @@ def plot(table: pd.DataFrame, swept: list[str], metric: str, path: Path) -> Path
         for method in table.columns:
             label = method + (f" ({label_rest})" if label_rest else "")
             xs = group[x].astype(str) if x == "variant" else group[x]
-            ax.plot(xs, group[method], marker="o", color=colours[method], linestyle=styles[g % len(styles)], label=label)
+            ax.plot(
+                xs,
+                group[method],
+                marker="o",
+                color=colours[method],
+                linestyle=styles[g % len(styles)],
+                label=label,
+            )
     ax.set_xlabel(x)
     ax.set_ylabel(f"{metric} (mean over cases)")
     if metric.endswith(("mm2", "_mm", "_m")):
@@ -133,7 +140,9 @@ def compare(sweep: Path, metric: str = "mse_mm2", out: Path | None = None) -> di
     files = {"csv": out / "compare.csv", "md": out / "compare.md", "png": out / "compare.png"}
     out.mkdir(parents=True, exist_ok=True)
     df.to_csv(files["csv"], index=False)
-    markdown = f"### {metric}, mean over cases ({df['variant'].nunique()} variants)\n\n" + to_markdown(table) + "\n"
+    markdown = (
+        f"### {metric}, mean over cases ({df['variant'].nunique()} variants)\n\n" + to_markdown(table) + "\n"
+    )
     files["md"].write_text(markdown, encoding="utf-8")
     plot(table, swept, metric, files["png"])
     print(markdown)
@@ -142,9 +151,15 @@ def compare(sweep: Path, metric: str = "mse_mm2", out: Path | None = None) -> di
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m pipeline.compare", description=__doc__.split("\n\n")[0])
-    parser.add_argument("sweep", type=Path, help="a sweep directory (multirun/<date>/<time>) or any parent of run dirs")
-    parser.add_argument("--metric", default="mse_mm2", help="metric of scores.csv to tabulate and plot (default mse_mm2)")
-    parser.add_argument("--out", type=Path, default=None, help="where to write (default: the sweep directory)")
+    parser.add_argument(
+        "sweep", type=Path, help="a sweep directory (multirun/<date>/<time>) or any parent of run dirs"
+    )
+    parser.add_argument(
+        "--metric", default="mse_mm2", help="metric of scores.csv to tabulate and plot (default mse_mm2)"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None, help="where to write (default: the sweep directory)"
+    )
     args = parser.parse_args(argv)
     try:
         files = compare(args.sweep, args.metric, args.out)

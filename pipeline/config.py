@@ -1,8 +1,10 @@
 """Typed schema of the pipeline's configuration, registered in Hydra's ConfigStore.
 
-Every number of the method lives in ``conf/`` and is checked against these dataclasses when Hydra
-composes the configuration: a misspelt key (``dmp.n_kernal=5``) or a wrong type
-(``dmp.n_kernels=abc``) is refused by Hydra with its own message, before any stage runs.
+Every key of the method is a field here, checked when Hydra composes the configuration: a misspelt
+key (``dmp.n_kernal=5``) or a wrong type (``dmp.n_kernels=abc``) is refused by Hydra with its own
+message, before any stage runs.  The choices are the library's enums and the method's defaults the
+library's own (:func:`library_default`), so neither is written twice; ``conf/`` holds the groups and
+the experiment presets, which override them.
 
 ``conf/config.yaml`` lists ``pipeline_schema`` first in its defaults, so the YAML groups are merged
 onto the typed nodes.  DVC composes ``conf/`` itself (``dvc exp run -S``); it finds this schema
@@ -15,7 +17,7 @@ import dataclasses
 import enum
 import inspect
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 
@@ -25,6 +27,8 @@ from pipeline.contracts.plan import Kind
 from pipeline.contracts.runs import Controller
 from pipeline.preprocess import AlignParams
 from pipeline.rundir import register_resolvers
+from pipeline.sim import Placement, WritingPlane, execute
+from pipeline.sim.scoring import run_metrics
 
 
 def library_default(owner: Any, name: str) -> Any:
@@ -43,7 +47,7 @@ def default(owner: Any, name: str, convert: Any = None) -> Any:
     return field(default_factory=lambda: (convert or (lambda v: v))(library_default(owner, name)))
 
 
-class OnTruncated(str, enum.Enum):
+class OnTruncated(enum.StrEnum):
     """What ingest does with a truncated MCAP file (a device that lost power mid-recording)."""
 
     salvage = "salvage"
@@ -55,9 +59,9 @@ class TopicsConfig:
     """ROS 2 topic names in the MCAP logs; null means the log has no such topic."""
 
     pose: str = "/phantom/pose"
-    button: Optional[str] = "/phantom/button"
-    wrench: Optional[str] = None
-    joints: Optional[str] = None
+    button: str | None = "/phantom/button"
+    wrench: str | None = None
+    joints: str | None = None
 
 
 @dataclass
@@ -74,9 +78,9 @@ class DataConfig:
     # Segments shorter than this are dropped as accidental clicks.
     min_samples: int = 20
     # Which sources (file stems, e.g. "Angle", "A", "blocks_1") to keep; null keeps every file matched.
-    cases: Optional[list[str]] = None
+    cases: list[str] | None = None
     # Which demonstrations (segment indices) of each source to keep; null keeps all.
-    demos: Optional[list[int]] = None
+    demos: list[int] | None = None
 
 
 # The align stage's schema is the preprocessing parameters themselves: one definition, no copy.
@@ -104,7 +108,7 @@ class IDMPConfig:
 
     max_increments: int = default(idmp.IDMP, "max_increments")
     # Stop when e = sum |x - x^N| < tol; null grows to max_increments.
-    tol: Optional[float] = default(idmp.IDMP, "tol")
+    tol: float | None = default(idmp.IDMP, "tol")
     zeta: idmp.Zeta = default(idmp.IDMP, "zeta", idmp.Zeta)
     feature_scale: float = default(idmp.IDMP, "feature_scale")
     seed: int = default(idmp.IDMP, "seed")
@@ -211,14 +215,14 @@ class ControllerConfig:
     computed_torque: ComputedTorqueGainsConfig = field(default_factory=ComputedTorqueGainsConfig)
 
 
-class SceneKind(str, enum.Enum):
+class SceneKind(enum.StrEnum):
     """The world a skill is executed in: the writing plane, or the plane plus experiment 3's obstacle."""
 
     plane = "plane"
     obstacle = "obstacle"
 
 
-class Goals(str, enum.Enum):
+class Goals(enum.StrEnum):
     """Where each skill is executed to: its demonstration's goal, or each of experiment 3's nine targets."""
 
     demo = "demo"
@@ -229,9 +233,9 @@ class Goals(str, enum.Enum):
 class PlacementConfig:
     """Task -> world similarity transform (:class:`pipeline.sim.Placement`): metres, radians."""
 
-    translation: list[float] = field(default_factory=lambda: [0.26, -0.06, 0.0])
-    yaw: float = 1.5707963267948966
-    scale: float = 1.0
+    translation: list[float] = default(Placement, "translation", list)
+    yaw: float = default(Placement, "yaw")
+    scale: float = default(Placement, "scale")
 
 
 @dataclass
@@ -239,15 +243,15 @@ class ContactConfig:
     """Compliant contact of the pen with the plane and the controller's force estimate
     (:class:`pipeline.sim.WritingPlane`)."""
 
-    stiffness: float = 2000.0
-    damping: float = 20.0
-    friction: float = 0.2
-    # F^_e = (1 + force_error) F_e: the force sensor reads 20 % low.
-    force_error: float = -0.2
-    # null: the scene's own default (5e-4 m pressed into the plane when writing, 0 for the obstacle task).
-    press_depth: Optional[float] = None
-    contact_tol: float = 1e-4
-    contact_band: float = 5e-3
+    stiffness: float = default(WritingPlane, "stiffness")
+    damping: float = default(WritingPlane, "damping")
+    friction: float = default(WritingPlane, "friction")
+    # F^_e = (1 + force_error) F_e: the force sensor reads low by the default's fraction.
+    force_error: float = default(WritingPlane, "force_error")
+    # null: the scene's own default (pressed into the plane when writing, 0 for the obstacle task).
+    press_depth: float | None = None
+    contact_tol: float = default(WritingPlane, "contact_tol")
+    contact_band: float = default(WritingPlane, "contact_band")
 
 
 @dataclass
@@ -260,24 +264,24 @@ class SimConfig:
     # Also execute the base DMP (experiment 3: the 1-block skill) before the grown skills.
     include_base: bool = False
     # Cases to execute (null: every task of the experiment); e.g. [Angle].
-    cases: Optional[list[str]] = None
-    dt: float = 1e-3
+    cases: list[str] | None = None
+    dt: float = default(execute, "dt")
     # Relative error of the nominal model's masses/inertias/COMs, and the seed of its signs.
-    model_error: float = 0.2
-    model_seed: int = 0
+    model_error: float = default(execute, "model_error")
+    model_seed: int = default(execute, "model_seed")
     # Initial joint error q(0) = q_d(0) - q0_offset (rad).
     q0_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    tau_max: float = 2.0
-    max_error: float = 0.5
-    stop_on_violation: bool = False
-    check_every: int = 10
-    solver_iterations: int = 10
+    tau_max: float = default(execute, "tau_max")
+    max_error: float = default(execute, "max_error")
+    stop_on_violation: bool = default(execute, "stop_on_violation")
+    check_every: int = default(execute, "check_every")
+    solver_iterations: int = default(execute, "solver_iterations")
     placement: PlacementConfig = field(default_factory=PlacementConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
     # Rate at which the runs are logged to the recording (Hz); the artifacts keep every step.
     record_hz: float = 100.0
     # Window of the learning-transient metric first_second_rmse_m (s).
-    first_window: float = 1.0
+    first_window: float = default(run_metrics, "window")
 
 
 @dataclass
@@ -289,9 +293,9 @@ class Config:
     # Parent of all run directories; the run directory itself is <run_root>/<exp.name>/<variant>.
     run_root: str = "runs"
     # Explicit run directory (DVC uses a fixed one); null derives it from the config.
-    run_dir: Optional[str] = None
+    run_dir: str | None = None
     # A composed params.yaml (written by DVC) that replaces this config's method sections.
-    params_file: Optional[str] = None
+    params_file: str | None = None
     # Look for up-to-date artifacts of earlier stages in sibling run dirs when the run dir has none.
     adopt: bool = True
     # Write recording.rrd after each invocation.
@@ -301,7 +305,7 @@ class Config:
     # BLAS/OpenMP threads per run.  The matrices here are small (T x n), so extra BLAS threads mostly
     # spin; one thread per process is as fast and leaves the cores to the variants of a sweep.
     # null keeps the libraries' default.
-    threads: Optional[int] = 1
+    threads: int | None = 1
     exp: ExperimentConfig = field(default_factory=ExperimentConfig)
     data: DataConfig = field(default_factory=DataConfig)
     align: AlignConfig = field(default_factory=AlignConfig)
@@ -323,6 +327,7 @@ def register() -> None:
 
 
 register()
+
 
 def dump_params(path: str, overrides: list[str] | None = None) -> None:
     """Write the composed default configuration to ``path``, as DVC's Hydra integration does

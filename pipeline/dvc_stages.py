@@ -48,7 +48,11 @@ def _demos() -> dict:
 
 def _stage(stage: registry.Stage) -> dict:
     entry: dict = {"cmd": f"${{app}} stage={stage.name}"}
-    entry["deps"] = [*stage.data_deps, *(f"${{run}}/{n}" for n in stage.spec.needs), *_code(stage.spec.module)]
+    entry["deps"] = [
+        *stage.data_deps,
+        *(f"${{run}}/{n}" for n in stage.spec.needs),
+        *_code(stage.spec.module),
+    ]
     if stage.spec.sections:
         entry["params"] = list(stage.spec.sections)
     entry["outs"] = [f"${{run}}/{stage.name}"]
@@ -62,7 +66,10 @@ def _stage(stage: registry.Stage) -> dict:
 
 def render() -> str:
     doc = {
-        "vars": [{"run": RUN}, {"app": f"python -m pipeline params_file=params.yaml run_dir={RUN} progress=false"}],
+        "vars": [
+            {"run": RUN},
+            {"app": f"python -m pipeline params_file=params.yaml run_dir={RUN} progress=false"},
+        ],
         "stages": {"demos": _demos(), **{s.name: _stage(s) for s in registry.STAGES}},
         # The growth curve of every case (a file inside the grow_idmp stage's output).
         "plots": [{f"{RUN}/grow_idmp/errors.csv": {"x": "increment"}}],

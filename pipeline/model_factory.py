@@ -15,7 +15,9 @@ def make(cls: type, dmp_cfg: DictConfig, **override: Any) -> Any:
     kwargs.update(override)
     # Keyword arguments a subclass forwards (**kwargs) are those of its bases' constructors.
     accepted = {
-        name for klass in cls.__mro__ if "__init__" in vars(klass)
+        name
+        for klass in cls.__mro__
+        if "__init__" in vars(klass)
         for name in inspect.signature(klass.__init__).parameters
     }
     return cls(**{k: v for k, v in kwargs.items() if k in accepted})

@@ -57,8 +57,7 @@ class ObstacleTask:
         x0, x1 = self.obstacle_x
         half = self.cube / 2
         cubes = tuple(
-            Box(f"cube_{k}", (x0, -half, self.cube * k), (x1, half, self.cube * (k + 1)))
-            for k in range(h)
+            Box(f"cube_{k}", (x0, -half, self.cube * k), (x1, half, self.cube * (k + 1))) for k in range(h)
         )
         lx, ly, lz = self.lip_size
         xc = (x0 + x1) / 2

@@ -99,7 +99,9 @@ class AlignedDemo:
     report: dict = field(default_factory=dict)
 
 
-def _clean_samples(t: np.ndarray, x: np.ndarray, params: AlignParams, where: str, report: dict) -> tuple[np.ndarray, np.ndarray]:
+def _clean_samples(
+    t: np.ndarray, x: np.ndarray, params: AlignParams, where: str, report: dict
+) -> tuple[np.ndarray, np.ndarray]:
     """Steps 1-2: non-finite, backwards and duplicated samples."""
     bad = ~(np.isfinite(t) & np.all(np.isfinite(x), axis=1))
     if bad.any():
@@ -119,7 +121,8 @@ def _clean_samples(t: np.ndarray, x: np.ndarray, params: AlignParams, where: str
         if not params.drop_backwards:
             raise DataError(
                 f"{where}: time goes backwards at sample {i}: t = {t[i]:.6f} s after {latest[i]:.6f} s "
-                f"({int(back.sum())} such sample(s)); expected increasing stamps (set drop_backwards=True to drop them)"
+                f"({int(back.sum())} such sample(s)); expected increasing stamps "
+                "(set drop_backwards=True to drop them)"
             )
     dup = t == latest
     report["n_backwards_dropped"] = int(back.sum())
@@ -128,7 +131,7 @@ def _clean_samples(t: np.ndarray, x: np.ndarray, params: AlignParams, where: str
     return t[keep], x[keep]
 
 
-def align(demo: Demonstration, params: AlignParams = AlignParams()) -> AlignedDemo:
+def align(demo: Demonstration, params: AlignParams | None = None) -> AlignedDemo:
     """Clean, filter, trim, resample and differentiate one demonstration (module docstring).
 
     Raises
@@ -137,6 +140,7 @@ def align(demo: Demonstration, params: AlignParams = AlignParams()) -> AlignedDe
         Non-finite or backwards samples (unless dropped), a gap above ``max_gap``, too few
         samples, no motion above ``idle_speed``.
     """
+    params = AlignParams() if params is None else params
     where = f"{demo.source}: demonstration {demo.index}"
     t = np.asarray(demo.t, float)
     x = np.asarray(demo.position, float)
@@ -169,7 +173,9 @@ def align(demo: Demonstration, params: AlignParams = AlignParams()) -> AlignedDe
         # samples: at 1 kHz those 15 ms leave the start-up transient inside the signal
         padlen = min(max(3 * (2 * len(sos) + 1), int(round(4 * fs / params.cutoff_hz))), n_u - 1)
         x_u = sosfiltfilt(sos, x_u, axis=0, padlen=padlen)
-        report["filter"] = f"butterworth order {params.filter_order}, {params.cutoff_hz} Hz, zero-phase (fs {fs:.1f} Hz)"
+        report["filter"] = (
+            f"butterworth order {params.filter_order}, {params.cutoff_hz} Hz, zero-phase (fs {fs:.1f} Hz)"
+        )
     else:
         report["filter"] = f"skipped: cutoff {params.cutoff_hz} Hz not below Nyquist {0.5 * fs:.1f} Hz"
 
@@ -195,7 +201,9 @@ def align(demo: Demonstration, params: AlignParams = AlignParams()) -> AlignedDe
         xdd = savgol_filter(xs, w, params.savgol_order, deriv=2, delta=h, axis=0, mode="interp")
     else:
         raise ValueError(f"derivative must be 'savgol' or 'spline', got {params.derivative!r}")
-    report.update(t_start=float(t_new[0]), duration_s=float(t_new[-1] - t_new[0]), derivative=params.derivative)
+    report.update(
+        t_start=float(t_new[0]), duration_s=float(t_new[-1] - t_new[0]), derivative=params.derivative
+    )
     return AlignedDemo(demo.source, demo.index, t_new - t_new[0], xs, xd, xdd, report)
 
 
@@ -249,6 +257,9 @@ def align_styles(
         x = S + (d.x - x0) @ A.T
         if s != 1.0 or not np.array_equal(R, np.eye(3)):
             x[-1] = G  # exact, not up to rounding
-        rep = dict(d.report, style_transform={"scale": s, "rotation": R.tolist(), "x0": x0.tolist(), "start": S.tolist()})
+        rep = dict(
+            d.report,
+            style_transform={"scale": s, "rotation": R.tolist(), "x0": x0.tolist(), "start": S.tolist()},
+        )
         out.append(dataclasses.replace(d, x=x, xd=d.xd @ A.T, xdd=d.xdd @ A.T, report=rep))
     return out

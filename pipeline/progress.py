@@ -11,10 +11,14 @@ from tqdm.auto import tqdm
 T = TypeVar("T")
 
 
-def progress(items: Iterable[T], *, desc: str, unit: str = "it", enabled: bool = True, **kwargs) -> Iterator[T]:
+def progress(
+    items: Iterable[T], *, desc: str, unit: str = "it", enabled: bool = True, **kwargs
+) -> Iterator[T]:
     """``tqdm`` over ``items`` on stderr; silent when disabled or when stderr is not a terminal
     (so the logs of batch jobs and launcher workers are not flooded with carriage returns)."""
-    yield from tqdm(items, desc=desc, unit=unit, disable=_disabled(enabled), leave=False, file=sys.stderr, **kwargs)
+    yield from tqdm(
+        items, desc=desc, unit=unit, disable=_disabled(enabled), leave=False, file=sys.stderr, **kwargs
+    )
 
 
 def _disabled(enabled: bool) -> bool:
@@ -46,7 +50,14 @@ class SweepProgress:
         overrides = OverridesParser.create().parse_overrides(list(config.hydra.overrides.task))
         sizes = [len(list(o.sweep_string_iterator())) for o in overrides if o.is_sweep_override()]
         self._pid = os.getpid()
-        self._bar = tqdm(total=math.prod(sizes), desc="sweep", unit="variant", leave=True, file=sys.stderr, disable=_disabled(True))
+        self._bar = tqdm(
+            total=math.prod(sizes),
+            desc="sweep",
+            unit="variant",
+            leave=True,
+            file=sys.stderr,
+            disable=_disabled(True),
+        )
 
     def on_job_end(self, config, job_return, **kwargs) -> None:
         import os

@@ -61,7 +61,9 @@ def log_path(rec: rr.RecordingStream, entity: str, x: np.ndarray) -> None:
     rec.log(entity, rr.LineStrips3D([as3d(x)]), static=True)
 
 
-def log_series(rec: rr.RecordingStream, entity: str, timeline: str, index: np.ndarray, values: np.ndarray) -> None:
+def log_series(
+    rec: rr.RecordingStream, entity: str, timeline: str, index: np.ndarray, values: np.ndarray
+) -> None:
     """A scalar series over a sequence timeline (e.g. the error per increment)."""
     rec.send_columns(
         entity,
@@ -70,7 +72,9 @@ def log_series(rec: rr.RecordingStream, entity: str, timeline: str, index: np.nd
     )
 
 
-def log_strips_over(rec: rr.RecordingStream, entity: str, timeline: str, index: np.ndarray, paths: np.ndarray) -> None:
+def log_strips_over(
+    rec: rr.RecordingStream, entity: str, timeline: str, index: np.ndarray, paths: np.ndarray
+) -> None:
     """One whole path per step of a sequence timeline (the rollout at every increment m)."""
     strips = [as3d(path) for path in paths]
     rec.send_columns(
@@ -115,4 +119,14 @@ def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part]) -> 
     return target
 
 
-__all__ = ["APP_ID", "RECORDING", "Part", "as3d", "log_path", "log_series", "log_strips_over", "log_trace", "write_recording"]
+__all__ = [
+    "APP_ID",
+    "RECORDING",
+    "Part",
+    "as3d",
+    "log_path",
+    "log_series",
+    "log_strips_over",
+    "log_trace",
+    "write_recording",
+]

@@ -53,7 +53,9 @@ class Stage:
 
     def part(self, stage_dir: Path, cfg: DictConfig) -> Part:
         """What the complete stage contributes to the recording."""
-        return Part(lambda rec: self.module.record(rec, stage_dir, cfg), self.module.views(stage_dir, cfg), self.root)
+        return Part(
+            lambda rec: self.module.record(rec, stage_dir, cfg), self.module.views(stage_dir, cfg), self.root
+        )
 
 
 def _stage(module: ModuleType, needs: tuple[str, ...], sections: tuple[str, ...], **extra) -> Stage:
@@ -87,7 +89,8 @@ def select(stage: str | Sequence[str]) -> list[str]:
     unknown = [s for s in wanted if s not in NAMES]
     if unknown:
         raise ValueError(
-            f"unknown stage(s) {unknown}: choose from all, {', '.join(NAMES)} (e.g. 'stage=[fit_dmp,grow_idmp]')"
+            f"unknown stage(s) {unknown}: choose from all, {', '.join(NAMES)} "
+            "(e.g. 'stage=[fit_dmp,grow_idmp]')"
         )
     if not wanted:
         raise ValueError("stage=[] names no stage")

@@ -62,7 +62,8 @@ def button_intervals(log: HapticLog) -> list[tuple[float, float]]:
     if start is not None:
         raise DataError(
             f"{log.path}: button pressed at t = {start:.3f} s and never released "
-            f"(the log ends at t = {float(np.max(log.t)) if len(log.t) else 0.0:.3f} s); expected a release event"
+            f"(the log ends at t = {float(np.max(log.t)) if len(log.t) else 0.0:.3f} s); "
+            "expected a release event"
         )
     return out
 
@@ -153,7 +154,10 @@ def segment(
             )
         demos.append(
             Demonstration(
-                source=log.path, index=k, t=log.t[sel].copy(), position=log.position[sel].copy(),
+                source=log.path,
+                index=k,
+                t=log.t[sel].copy(),
+                position=log.position[sel].copy(),
                 force=None if log.force is None else log.force[sel].copy(),
             )
         )

@@ -23,12 +23,16 @@ def synthetic_log(
     t = np.arange(n) / rate
     pos = np.column_stack([0.05 * np.sin(t), 0.03 * np.cos(2 * t), 0.01 * t]) + rng.normal(0, 1e-5, (n, 3))
     return HapticLog(
-        path="synthetic", t=t, position=pos,
+        path="synthetic",
+        t=t,
+        position=pos,
         force=rng.normal(0, 1, (n, 3)) if force else None,
         joints=rng.normal(0, 1, (n, 3)) if joints else None,
         joint_names=("waist", "shoulder", "elbow") if joints else (),
-        button_t=np.array([0.1, 0.6, 0.8, 1.3]), button_pressed=np.array([True, False, True, False]),
-        topics_found={}, time_origin_ns=T0,
+        button_t=np.array([0.1, 0.6, 0.8, 1.3]),
+        button_pressed=np.array([True, False, True, False]),
+        topics_found={},
+        time_origin_ns=T0,
     )
 
 

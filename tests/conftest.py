@@ -29,7 +29,9 @@ def data_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if (REPO / "data" / "lasa" / "Angle.mcap").exists() and (REPO / "data" / "letters" / "A.mcap").exists():
         return REPO / "data"
     out = tmp_path_factory.mktemp("data")
-    subprocess.run([PY, "-m", "pipeline.demos", "--out", str(out)], cwd=REPO, env=env(), check=True, capture_output=True)
+    subprocess.run(
+        [PY, "-m", "pipeline.demos", "--out", str(out)], cwd=REPO, env=env(), check=True, capture_output=True
+    )
     return out
 
 
@@ -40,11 +42,24 @@ class Pipeline:
     run_root: Path
     small: list[str]
 
-    def __call__(self, *overrides: str, check: bool = True, multirun: bool = False) -> subprocess.CompletedProcess:
-        args = [PY, "-m", "pipeline", *(["-m"] if multirun else []), *self.small, f"run_root={self.run_root}", "progress=false", *overrides]
+    def __call__(
+        self, *overrides: str, check: bool = True, multirun: bool = False
+    ) -> subprocess.CompletedProcess:
+        args = [
+            PY,
+            "-m",
+            "pipeline",
+            *(["-m"] if multirun else []),
+            *self.small,
+            f"run_root={self.run_root}",
+            "progress=false",
+            *overrides,
+        ]
         proc = subprocess.run(args, cwd=REPO, env=env(), capture_output=True, text=True, timeout=300)
         if check and proc.returncode != 0:
-            raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+            raise AssertionError(
+                f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+            )
         return proc
 
     def run_dirs(self) -> list[Path]:
@@ -89,7 +104,9 @@ class InProcess:
         import pipeline.config  # noqa: F401  (the schema)
 
         with initialize_config_dir(str(REPO / "conf"), version_base="1.3"):
-            return compose("config", overrides=[*self.small, f"run_root={self.run_root}", "progress=false", *overrides])
+            return compose(
+                "config", overrides=[*self.small, f"run_root={self.run_root}", "progress=false", *overrides]
+            )
 
     def __call__(self, variant: str, *overrides: str) -> Path:
         from pipeline.app import execute

@@ -34,7 +34,7 @@ def _cycle(graph: grimp.ImportGraph) -> list[str] | None:
         path.append(m)
         for n in sorted(graph.find_modules_directly_imported_by(m)):
             if state.get(n) == 1:
-                return path[path.index(n):] + [n]
+                return path[path.index(n) :] + [n]
             if n not in state and (found := visit(n)):
                 return found
         path.pop()
@@ -77,7 +77,9 @@ def _local_project_imports(path: Path, root: Path = REPO) -> list[tuple[str, str
                     names = [a.name for a in node.names]
                 elif isinstance(node, ast.ImportFrom):
                     names = ["." if node.level else node.module or ""]
-                found += [(str(path.relative_to(root)), n) for n in names if n == "." or n.split(".")[0] in PACKAGES]
+                found += [
+                    (str(path.relative_to(root)), n) for n in names if n == "." or n.split(".")[0] in PACKAGES
+                ]
     return found
 
 
@@ -98,6 +100,7 @@ def test_no_module_over_500_lines(path: Path) -> None:
 
 
 def test_dvc_yaml_is_the_registry_written_out() -> None:
-    proc = subprocess.run([PY, "-m", "pipeline.dvc_stages", "--check"], cwd=REPO, env=env(),
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [PY, "-m", "pipeline.dvc_stages", "--check"], cwd=REPO, env=env(), capture_output=True, text=True
+    )
     assert proc.returncode == 0, proc.stderr

@@ -17,10 +17,16 @@ def _variant(sweep: Path, name: str, overrides: list[str], mse: dict[str, float]
     d = sweep / "quick" / name
     (d / ".hydra").mkdir(parents=True)
     (d / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump(overrides))
-    rows = [("quick", case, method, "mse_mm2", v * k) for k, case in enumerate(("Angle", "A"), 1) for method, v in mse.items()]
+    rows = [
+        ("quick", case, method, "mse_mm2", v * k)
+        for k, case in enumerate(("Angle", "A"), 1)
+        for method, v in mse.items()
+    ]
     pd.DataFrame(rows, columns=COLUMNS).to_csv(d / "scores.csv", index=False)
     (d / "score").mkdir()
-    pd.DataFrame(rows, columns=COLUMNS).to_csv(d / "score" / "scores.csv", index=False)  # the stage's copy: ignored
+    pd.DataFrame(rows, columns=COLUMNS).to_csv(
+        d / "score" / "scores.csv", index=False
+    )  # the stage's copy: ignored
 
 
 @pytest.fixture
@@ -28,8 +34,12 @@ def sweep(tmp_path: Path) -> Path:
     s = tmp_path / "multirun" / "2026-12-13" / "23-59-59"
     for kernels in (5, 20):
         for inc in (10, 30):
-            _variant(s, f"k{kernels}i{inc}", ["stage=all", f"dmp.n_kernels={kernels}", f"idmp.max_increments={inc}", "run_root=/x"],
-                     {"dmp": 1.0 / kernels, "idmp": 1.0 / (kernels * inc)})
+            _variant(
+                s,
+                f"k{kernels}i{inc}",
+                ["stage=all", f"dmp.n_kernels={kernels}", f"idmp.max_increments={inc}", "run_root=/x"],
+                {"dmp": 1.0 / kernels, "idmp": 1.0 / (kernels * inc)},
+            )
     return s
 
 

@@ -11,8 +11,8 @@ from hydra import compose, initialize_config_dir
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
-import pipeline.config as config
 import idmp
+import pipeline.config as config
 from pipeline import registry, rundir
 from pipeline.contracts.plan import Kind
 from tests.conftest import PY, REPO, env
@@ -36,23 +36,38 @@ def test_every_experiment_composes(experiment: str) -> None:
 
 def test_presets_say_what_the_paper_did() -> None:
     letters, obstacle = _compose("experiment=letters"), _compose("experiment=obstacle")
-    assert (letters.exp.kind, list(letters.exp.base), sorted(letters.exp.targets)) == (Kind.styles, ["a"], ["k", "l", "w", "z"])
+    assert (letters.exp.kind, list(letters.exp.base), sorted(letters.exp.targets)) == (
+        Kind.styles,
+        ["a"],
+        ["k", "l", "w", "z"],
+    )
     assert (obstacle.exp.kind, list(obstacle.exp.targets)) == (Kind.transfer, ["blocks_2", "blocks_3"])
     assert obstacle.dmp.scaling != idmp.Scaling.diagonal  # g_z = x0_z on the obstacle's base plane
     assert _compose().exp.name == "quick"
 
 
 def test_user_keys_for_their_own_bags() -> None:
-    cfg = _compose("data=bags", "data.files=recordings/*.mcap", "data.topics.pose=/phantom/pose",
-                   "data.topics.button=/phantom/button", "data.topics.wrench=/phantom/wrench",
-                   "data.topics.joints=/phantom/joint_states", "data.button_field=grey_button")
+    cfg = _compose(
+        "data=bags",
+        "data.files=recordings/*.mcap",
+        "data.topics.pose=/phantom/pose",
+        "data.topics.button=/phantom/button",
+        "data.topics.wrench=/phantom/wrench",
+        "data.topics.joints=/phantom/joint_states",
+        "data.button_field=grey_button",
+    )
     assert cfg.data.files == "recordings/*.mcap" and cfg.data.topics.joints == "/phantom/joint_states"
     assert cfg.data.button_field == "grey_button"
 
 
 @pytest.mark.parametrize(
     "override, message",
-    [("dmp.n_kernal=5", "n_kernal"), ("dmp.n_kernels=abc", "abc"), ("idmp.zeta=tanh", "tanh"), ("dmp.K=stiff", "stiff")],
+    [
+        ("dmp.n_kernal=5", "n_kernal"),
+        ("dmp.n_kernels=abc", "abc"),
+        ("idmp.zeta=tanh", "tanh"),
+        ("dmp.K=stiff", "stiff"),
+    ],
 )
 def test_bad_overrides_are_refused_by_hydra(override: str, message: str) -> None:
     with pytest.raises(ConfigCompositionException) as info:
@@ -61,7 +76,9 @@ def test_bad_overrides_are_refused_by_hydra(override: str, message: str) -> None
 
 
 def test_cli_refuses_a_typo_with_hydras_message() -> None:
-    proc = subprocess.run([PY, "-m", "pipeline", "dmp.n_kernal=5"], cwd=REPO, env=env(), capture_output=True, text=True)
+    proc = subprocess.run(
+        [PY, "-m", "pipeline", "dmp.n_kernal=5"], cwd=REPO, env=env(), capture_output=True, text=True
+    )
     assert proc.returncode != 0
     assert "Could not override 'dmp.n_kernal'" in proc.stderr
     assert "Key 'n_kernal' not in 'DMPConfig'" in proc.stderr
@@ -98,12 +115,20 @@ def test_params_yaml_is_the_composed_config() -> None:
     on_disk = yaml.safe_load((REPO / "params.yaml").read_text())
     cfg = _compose()
     OmegaConf.resolve(cfg)
-    assert on_disk == yaml.safe_load(OmegaConf.to_yaml(cfg)), "regenerate: python -m pipeline.config params.yaml"
+    assert on_disk == yaml.safe_load(OmegaConf.to_yaml(cfg)), (
+        "regenerate: python -m pipeline.config params.yaml"
+    )
 
 
-@pytest.mark.parametrize("launcher, target", [
-    ("joblib", "JoblibLauncher"), ("ray", "RayLauncher"), ("slurm", "SlurmLauncher"), ("submitit_local", "LocalLauncher"),
-])
+@pytest.mark.parametrize(
+    "launcher, target",
+    [
+        ("joblib", "JoblibLauncher"),
+        ("ray", "RayLauncher"),
+        ("slurm", "SlurmLauncher"),
+        ("submitit_local", "LocalLauncher"),
+    ],
+)
 def test_launcher_configs_compose(launcher: str, target: str) -> None:
     """Ray's plugin lives in the extra `ray` (its own env): its config composes without it."""
     with initialize_config_dir(str(REPO / "conf"), version_base="1.3"):
@@ -122,4 +147,12 @@ def test_run_dirs_of_single_runs_and_sweeps() -> None:
 
 def test_registry_order_is_the_documented_sequence() -> None:
     assert [s.name for s in registry.STAGES] == list(registry.NAMES)
-    assert [s.root for s in registry.STAGES] == ["/ingest", "/align", "/dmp", "/idmp", "/sim", "/score", "/report"]
+    assert [s.root for s in registry.STAGES] == [
+        "/ingest",
+        "/align",
+        "/dmp",
+        "/idmp",
+        "/sim",
+        "/score",
+        "/report",
+    ]

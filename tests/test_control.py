@@ -158,13 +158,18 @@ def test_nn_step_is_law_32_and_update_44():
     S = ctrl.network.features(plan.z[k])
     S = np.where(S >= gains.s_min, S, 0.0)  # the truncation of tiny features
     expect = (
-        model.M @ alpha_dot + model.g + kt * delta
-        + barrier_feedback(e, lo[0], up[0], gains.k_b, gains.xi_max) - te
-        + u * np.tanh(u * delta / gains.robust_varpi) + S @ W0
+        model.M @ alpha_dot
+        + model.g
+        + kt * delta
+        + barrier_feedback(e, lo[0], up[0], gains.k_b, gains.xi_max)
+        - te
+        + u * np.tanh(u * delta / gains.robust_varpi)
+        + S @ W0
     )
     assert_allclose(tau, expect, rtol=1e-12)
-    assert_allclose(ctrl.network.weights, W0 + plan.dt * weight_rate(S, delta, W0, ctrl.gamma_s, gains.k_s),
-                    rtol=1e-12)
+    assert_allclose(
+        ctrl.network.weights, W0 + plan.dt * weight_rate(S, delta, W0, ctrl.gamma_s, gains.k_s), rtol=1e-12
+    )
     assert np.isfinite(alpha).all()
 
 

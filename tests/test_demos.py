@@ -46,7 +46,9 @@ def test_committed_data_is_complete_and_small():
         pytest.skip("data/ not generated")
     assert len(list((DATA / "lasa").glob("*.mcap"))) == 30
     assert {p.stem for p in (DATA / "letters").glob("*.mcap")} == set(demos.LETTERS) | {"A"}
-    assert sorted(p.name for p in (DATA / "obstacle").glob("*.mcap")) == [f"blocks_{h}.mcap" for h in (1, 2, 3)]
+    assert sorted(p.name for p in (DATA / "obstacle").glob("*.mcap")) == [
+        f"blocks_{h}.mcap" for h in (1, 2, 3)
+    ]
     assert sum(p.stat().st_size for p in DATA.rglob("*") if p.is_file()) < 10 * 2**20
     readme = (DATA / "README.md").read_text()
     assert "Khansari-Zadeh" in readme and "synthesised" in readme

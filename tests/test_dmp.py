@@ -27,7 +27,9 @@ def independent_rollout(dmp, t, x0, g, tau, xd0):
         extra = -dmp.K * (g - x0) * s if dmp.scaling == "none" else 0.0
         return np.concatenate([v / tau, (dmp.K * (g - x) - dmp.D * v + extra + gain @ f) / tau])
 
-    sol = solve_ivp(rhs, (t[0], t[-1]), np.concatenate([x0, tau * xd0]), t_eval=t, method="DOP853", rtol=1e-11, atol=1e-13)
+    sol = solve_ivp(
+        rhs, (t[0], t[-1]), np.concatenate([x0, tau * xd0]), t_eval=t, method="DOP853", rtol=1e-11, atol=1e-13
+    )
     return sol.y[:d].T
 
 
@@ -194,7 +196,9 @@ def test_rollout_returns_consistent_derivatives():
     fine = np.linspace(0, t[-1], 4000)
     y, yd, ydd = dmp.rollout(fine, derivatives=True)
     assert_allclose(yd, np.gradient(y, fine, axis=0, edge_order=2), atol=1e-4 * np.abs(yd).max())
-    assert_allclose(ydd[5:-5], np.gradient(yd, fine, axis=0, edge_order=2)[5:-5], atol=1e-3 * np.abs(ydd).max())
+    assert_allclose(
+        ydd[5:-5], np.gradient(yd, fine, axis=0, edge_order=2)[5:-5], atol=1e-3 * np.abs(ydd).max()
+    )
 
 
 def test_save_and_load_round_trip(tmp_path):
@@ -216,10 +220,19 @@ def test_save_and_load_round_trip(tmp_path):
         (lambda: DMP(5).fit(np.arange(10.0), np.zeros((9, 2))), r"x must have shape \(T, d\) = \(10, d\)"),
         (lambda: DMP(5).fit(np.arange(10.0)[::-1], np.zeros((10, 2))), "strictly increasing"),
         (lambda: DMP(5).fit(np.zeros((10, 2)), np.zeros((10, 2))), "1-D array"),
-        (lambda: DMP(5).fit(np.arange(10.0), np.where(np.arange(20).reshape(10, 2) == 7, np.nan, 1.0)), "NaN or inf at sample 3"),
+        (
+            lambda: DMP(5).fit(np.arange(10.0), np.where(np.arange(20).reshape(10, 2) == 7, np.nan, 1.0)),
+            "NaN or inf at sample 3",
+        ),
         (lambda: DMP(5).rollout(np.arange(10.0)), "not fitted yet"),
-        (lambda: DMP(5).fit(*curve()).rollout(np.linspace(0, 1, 10), g=[1.0, 2.0, 3.0]), "g must have 2 elements"),
-        (lambda: DMP(5).fit([np.arange(10.0)], [np.zeros((10, 2)), np.zeros((10, 2))]), "1 time arrays for 2 demonstrations"),
+        (
+            lambda: DMP(5).fit(*curve()).rollout(np.linspace(0, 1, 10), g=[1.0, 2.0, 3.0]),
+            "g must have 2 elements",
+        ),
+        (
+            lambda: DMP(5).fit([np.arange(10.0)], [np.zeros((10, 2)), np.zeros((10, 2))]),
+            "1 time arrays for 2 demonstrations",
+        ),
     ],
 )
 def test_bad_arguments_raise_a_value_error_that_says_what_is_wrong(call, message):

@@ -30,7 +30,9 @@ def test_local_solver_is_a_weighted_least_squares_fit_per_kernel():
         active = psi[:, i] > 0
         for dim in range(2):
             slope, bias = np.polyfit(s[active], target[active, dim], 1, w=np.sqrt(psi[active, i]))
-            assert_allclose([plus.weights_[i, dim], plus.weights_[6 + i, dim]], [slope, bias], rtol=1e-7, atol=1e-9)
+            assert_allclose(
+                [plus.weights_[i, dim], plus.weights_[6 + i, dim]], [slope, bias], rtol=1e-7, atol=1e-9
+            )
 
 
 def test_global_solver_is_least_squares_on_the_dmp_plus_features():
@@ -74,7 +76,9 @@ def test_bad_arguments():
     with pytest.raises(ValueError, match="truncation must be a positive number"):
         DMPPlus(5, truncation=0)
     t, x = curve()
-    with pytest.raises(ValueError, match=r"changed must be a boolean mask of shape \(400,\) or a \(t_start, t_end\) window"):
+    with pytest.raises(
+        ValueError, match=r"changed must be a boolean mask of shape \(400,\) or a \(t_start, t_end\) window"
+    ):
         DMPPlus(5).fit(t, x).modify(t, x, changed=np.ones(3, bool))
 
 

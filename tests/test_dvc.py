@@ -19,7 +19,19 @@ from tests.conftest import REPO, env
 pytestmark = pytest.mark.slow
 
 #: The committed files a fresh clone has; `.dvc/config` enables DVC's Hydra composition.
-COPY = [".dvc", "conf", "pipeline", "idmp", "hydra_plugins", "data", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore", "pyproject.toml"]
+COPY = [
+    ".dvc",
+    "conf",
+    "pipeline",
+    "idmp",
+    "hydra_plugins",
+    "data",
+    "dvc.yaml",
+    "params.yaml",
+    ".dvcignore",
+    ".gitignore",
+    "pyproject.toml",
+]
 
 
 def _run(cmd: list[str], cwd: Path, e: dict[str, str]) -> subprocess.CompletedProcess:

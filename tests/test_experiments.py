@@ -41,14 +41,35 @@ def test_each_preset_composes(name: str) -> None:
         assert "data/letters/A.mcap" in list(cfg.data.files)
 
 
-def test_a_small_accuracy_run_has_both_placements_and_the_equal_parameter_dmp(tmp_path: Path, data_root: Path) -> None:
-    run = InProcess(tmp_path / "runs", ["experiment=accuracy", f"data.files=[{data_root}/letters/A.mcap]", "align.n_samples=200",
-                                        "exp.n_kernels=[5,8]", "idmp.max_increments=3", "sim.enabled=false"])
+def test_a_small_accuracy_run_has_both_placements_and_the_equal_parameter_dmp(
+    tmp_path: Path, data_root: Path
+) -> None:
+    run = InProcess(
+        tmp_path / "runs",
+        [
+            "experiment=accuracy",
+            f"data.files=[{data_root}/letters/A.mcap]",
+            "align.n_samples=200",
+            "exp.n_kernels=[5,8]",
+            "idmp.max_increments=3",
+            "sim.enabled=false",
+        ],
+    )
     run_dir = run("default", "stage=all")
     rows = _rows(run_dir / "scores.csv")
     methods = {r["method"] for r in rows}
-    expected = {"dmp", "dmp_random", "dmp_plus", "dmp_plus_random", "dmp_plus_global", "dmp_plus_global_random",
-                "idmp", "idmp_random", "dmp_equal_params", "dmp_equal_params_random"}
+    expected = {
+        "dmp",
+        "dmp_random",
+        "dmp_plus",
+        "dmp_plus_random",
+        "dmp_plus_global",
+        "dmp_plus_global_random",
+        "idmp",
+        "idmp_random",
+        "dmp_equal_params",
+        "dmp_equal_params_random",
+    }
     assert expected <= methods
     assert {r["case"] for r in rows} == {"A.k5", "A.k8"}
     params = {(r["case"], r["method"]): float(r["value"]) for r in rows if r["metric"] == "n_params"}
@@ -62,9 +83,19 @@ def test_a_small_accuracy_run_has_both_placements_and_the_equal_parameter_dmp(tm
     assert "IDMP < DMP+ < DMP" in report and "fig3_accuracy_random.png" in report
 
 
-def test_a_small_letters_run_passes_the_style_and_interpolation_checks(tmp_path: Path, data_root: Path) -> None:
-    run = InProcess(tmp_path / "runs", ["experiment=letters", f"data.files=[{data_root}/letters/*.mcap]", "align.n_samples=200",
-                                        "idmp.max_increments=30", "sim.enabled=false"])
+def test_a_small_letters_run_passes_the_style_and_interpolation_checks(
+    tmp_path: Path, data_root: Path
+) -> None:
+    run = InProcess(
+        tmp_path / "runs",
+        [
+            "experiment=letters",
+            f"data.files=[{data_root}/letters/*.mcap]",
+            "align.n_samples=200",
+            "idmp.max_increments=30",
+            "sim.enabled=false",
+        ],
+    )
     run_dir = run("default", "stage=all")
     checks = _rows(run_dir / "scores.csv")
     ratios = {r["case"]: float(r["value"]) for r in checks if r["metric"] == "mse_ratio_pct"}

@@ -84,7 +84,7 @@ def test_pinv_append_matches_numpy_pinv(prob):
     assert P.shape == (A.shape[1] + a.shape[1], A.shape[0])
     assert_rel(P, ref)
     assert_rel(d, A_pinv @ a)
-    assert_allclose(bT, P[A.shape[1]:], rtol=0, atol=0)
+    assert_allclose(bT, P[A.shape[1] :], rtol=0, atol=0)
 
 
 @SETTINGS

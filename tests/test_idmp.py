@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
+from scipy.special import expit
 
 from idmp import DMP, IDMP, DMPPlus, Primitive, TransitionState, Zeta
 from idmp.basis import kernel_activations, normalized_features
 from idmp.phase import phase
 from idmp.validation import check_demos
-from scipy.special import expit
 
 from ._trajectories import curve
 
@@ -19,7 +19,7 @@ def demo():
 
 
 def target_with_bump(t, x, height=0.01):
-    bump = height * np.exp(-(((t / t[-1]) - 0.5) / 0.12) ** 2)
+    bump = height * np.exp(-((((t / t[-1]) - 0.5) / 0.12) ** 2))
     return x + np.column_stack([np.zeros_like(t), bump])
 
 
@@ -112,11 +112,14 @@ def test_multi_style_shares_the_features_and_solves_every_style_at_once(demo):
     up, down = multi.style("up"), multi.style("down")
     assert_array_equal(up.W_e, down.W_e)
     assert_array_equal(up.beta_e, down.beta_e)
-    # One least-squares solve with one right-hand side per style equals separate solves on the common features.
+    # One least-squares solve with one right-hand side per style equals separate solves on the
+    # common features.
     alone = IDMP(dmp, max_increments=10, seed=3).fit(t, styles["up"])
     assert_allclose(up.rollout(t), alone.rollout(t), atol=1e-10)
     for name, target in styles.items():
-        assert np.mean((multi.style(name).rollout(t) - target) ** 2) < 0.05 * np.mean((dmp.rollout(t) - target) ** 2)
+        assert np.mean((multi.style(name).rollout(t) - target) ** 2) < 0.05 * np.mean(
+            (dmp.rollout(t) - target) ** 2
+        )
     with pytest.raises(ValueError, match="several styles"):
         multi.at(3)
     with pytest.raises(ValueError, match="several styles"):
@@ -129,7 +132,9 @@ def test_multi_style_shares_the_features_and_solves_every_style_at_once(demo):
 
 def test_interpolation_endpoints_are_the_styles_and_the_path_is_continuous(demo):
     t, x, dmp = demo
-    multi = IDMP(dmp, max_increments=10).fit_styles(t, {"a": target_with_bump(t, x, 0.01), "b": target_with_bump(t, x, -0.01)})
+    multi = IDMP(dmp, max_increments=10).fit_styles(
+        t, {"a": target_with_bump(t, x, 0.01), "b": target_with_bump(t, x, -0.01)}
+    )
     assert_allclose(multi.interpolate("a", "b", 0.0).rollout(t), multi.style("a").rollout(t), atol=1e-14)
     assert_allclose(multi.interpolate("a", "b", 1.0).rollout(t), multi.style("b").rollout(t), atol=1e-14)
     shapes = [multi.interpolate("a", "b", alpha).rollout(t) for alpha in np.linspace(0, 1, 11)]
@@ -153,7 +158,9 @@ def test_save_load_round_trip_and_continued_growth(demo, tmp_path):
     assert loaded.n_increments_ == 12
     for m in (3, 6, 9, 12):
         assert_allclose(loaded.at(m).rollout(t), skill.at(m).rollout(t), atol=1e-12)
-    assert_array_equal(loaded.at(3).rollout(t), IDMP(dmp, max_increments=6, seed=9).fit(t, first).at(3).rollout(t))
+    assert_array_equal(
+        loaded.at(3).rollout(t), IDMP(dmp, max_increments=6, seed=9).fit(t, first).at(3).rollout(t)
+    )
     assert np.mean((loaded.rollout(t) - newer) ** 2) < np.mean((loaded.at(6).rollout(t) - newer) ** 2)
 
 

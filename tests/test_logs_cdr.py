@@ -41,8 +41,12 @@ def test_pose_cdr_layout_matches_mcap_ros2(frame_id):
     for s, p, b in zip(stamps, pos, ours):
         stamp = {"sec": int(s // 10**9), "nanosec": int(s % 10**9)}
         orientation = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
-        ref = enc({"header": {"stamp": stamp, "frame_id": frame_id},
-                   "pose": {"position": dict(zip("xyz", p)), "orientation": orientation}})
+        ref = enc(
+            {
+                "header": {"stamp": stamp, "frame_id": frame_id},
+                "pose": {"position": dict(zip("xyz", p)), "orientation": orientation},
+            }
+        )
         assert b == ref
     schema = Schema(id=1, name=POSE_STAMPED, encoding="ros2msg", data=MSGDEFS[POSE_STAMPED].encode())
     dec = DecoderFactory().decoder_for("cdr", schema)
@@ -62,13 +66,29 @@ def test_reads_a_bag_written_by_mcap_ros2_writer(tmp_path):
         btn_schema = w.register_msgdef("omni_msgs/msg/OmniButtonEvent", button_def)
         for i in range(200):
             stamp = T0 + i * 1_000_000
-            w.write_message("/phantom/pose", pose_schema, {
-                "header": {"stamp": {"sec": stamp // 10**9, "nanosec": stamp % 10**9}, "frame_id": "base"},
-                "pose": {"position": {"x": 0.001 * i, "y": -0.002 * i, "z": 0.5}, "orientation": {"w": 1.0}},
-            }, log_time=stamp + 300_000)  # received 0.3 ms after the stamp
+            w.write_message(
+                "/phantom/pose",
+                pose_schema,
+                {
+                    "header": {
+                        "stamp": {"sec": stamp // 10**9, "nanosec": stamp % 10**9},
+                        "frame_id": "base",
+                    },
+                    "pose": {
+                        "position": {"x": 0.001 * i, "y": -0.002 * i, "z": 0.5},
+                        "orientation": {"w": 1.0},
+                    },
+                },
+                log_time=stamp + 300_000,
+            )  # received 0.3 ms after the stamp
         for k, (i, g) in enumerate([(20, 1), (150, 0)]):
-            w.write_message("/phantom/button", btn_schema, {"grey_button": g, "white_button": 0},
-                            log_time=T0 + i * 1_000_000, sequence=k)
+            w.write_message(
+                "/phantom/button",
+                btn_schema,
+                {"grey_button": g, "white_button": 0},
+                log_time=T0 + i * 1_000_000,
+                sequence=k,
+            )
     log = read_log(p, button_field="grey_button")
     i = np.arange(200)
     assert_allclose(log.t, i * 1e-3, rtol=0, atol=1e-12)  # from header.stamp, not log_time

@@ -63,8 +63,14 @@ def test_json_bad_field_names_field_and_time(tmp_path):
         schema = json.dumps(HAPTIC_SAMPLE_SCHEMA).encode()
         sid = w.register_schema(HAPTIC_SAMPLE_SCHEMA_NAME, "jsonschema", schema)
         cid = w.register_channel("/phantom/pose", "json", sid)
-        w.add_message(cid, log_time=T0, publish_time=T0, data=json.dumps(
-            {"stamp": {"sec": 1700000000, "nanosec": 500000000}, "position": [0.1, 0.2]}).encode())
+        w.add_message(
+            cid,
+            log_time=T0,
+            publish_time=T0,
+            data=json.dumps(
+                {"stamp": {"sec": 1700000000, "nanosec": 500000000}, "position": [0.1, 0.2]}
+            ).encode(),
+        )
         w.finish()
     with pytest.raises(
         DataError,

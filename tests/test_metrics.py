@@ -11,7 +11,9 @@ def test_mse_and_rmse_are_mean_squared_distances():
     assert metrics.rmse(a, b) == pytest.approx(np.sqrt(25 / 4))
     assert metrics.max_deviation(a, b) == pytest.approx(5.0)
     # A planar stroke padded with z = 0 scores as in 2-D.
-    assert metrics.mse(np.column_stack([a, np.zeros(4)]), np.column_stack([b, np.zeros(4)])) == pytest.approx(25 / 4)
+    assert metrics.mse(np.column_stack([a, np.zeros(4)]), np.column_stack([b, np.zeros(4)])) == pytest.approx(
+        25 / 4
+    )
 
 
 def test_dtw_ignores_timing_but_not_shape():

@@ -15,7 +15,7 @@ T, X = curve()
 
 
 def bump(height: float) -> np.ndarray:
-    return X + np.column_stack([np.zeros_like(T), height * np.exp(-(((T / T[-1]) - 0.5) / 0.12) ** 2)])
+    return X + np.column_stack([np.zeros_like(T), height * np.exp(-((((T / T[-1]) - 0.5) / 0.12) ** 2))])
 
 
 STYLES = {"up": bump(0.01), "down": bump(-0.015), "flat": bump(0.002)}
@@ -201,8 +201,12 @@ def test_files_in_the_current_format_stay_readable(tmp_path):
 @pytest.fixture
 def files(tmp_path):
     skill = grown()
-    paths = {"dmp": tmp_path / "dmp.npz", "plus": tmp_path / "plus.npz", "idmp": tmp_path / "skill.npz",
-             "state": tmp_path / "ts.npz"}
+    paths = {
+        "dmp": tmp_path / "dmp.npz",
+        "plus": tmp_path / "plus.npz",
+        "idmp": tmp_path / "skill.npz",
+        "state": tmp_path / "ts.npz",
+    }
     skill.dmp.save(paths["dmp"])
     DMPPlus(5).fit(T, X).save(paths["plus"])
     skill.save(paths["idmp"])
@@ -213,14 +217,26 @@ def files(tmp_path):
 @pytest.mark.parametrize(
     "cls, file, message",
     [
-        (DMP, "idmp", r"skill.npz holds an IDMP \(format idmp.IDMP/1\), not a DMP: "
-                      r"use idmp.load or IDMP.load"),
+        (
+            DMP,
+            "idmp",
+            r"skill.npz holds an IDMP \(format idmp.IDMP/1\), not a DMP: "
+            r"use idmp.load or IDMP.load",
+        ),
         (IDMP, "dmp", r"dmp.npz holds a DMP \(format idmp.DMP/1\), not an IDMP: use idmp.load or DMP.load"),
-        (IDMP, "plus", r"plus.npz holds a DMPPlus \(format idmp.DMP/1\), not an IDMP: "
-                       r"use idmp.load or DMPPlus.load"),
+        (
+            IDMP,
+            "plus",
+            r"plus.npz holds a DMPPlus \(format idmp.DMP/1\), not an IDMP: "
+            r"use idmp.load or DMPPlus.load",
+        ),
         (DMPPlus, "dmp", r"holds a DMP \(format idmp.DMP/1\), not a DMPPlus: use idmp.load or DMP.load"),
-        (DMP, "state", r"ts.npz holds a TransitionState \(format idmp.TransitionState/1\), not a DMP: "
-                       r"use idmp.load or TransitionState.load"),
+        (
+            DMP,
+            "state",
+            r"ts.npz holds a TransitionState \(format idmp.TransitionState/1\), not a DMP: "
+            r"use idmp.load or TransitionState.load",
+        ),
         (IDMP, "state", r"holds a TransitionState \(format idmp.TransitionState/1\), not an IDMP"),
         (TransitionState, "dmp", r"holds a DMP \(format idmp.DMP/1\), not a TransitionState"),
         (TransitionState, "idmp", r"holds an IDMP \(format idmp.IDMP/1\), not a TransitionState"),

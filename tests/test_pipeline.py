@@ -9,15 +9,25 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.rundir import MissingInputError
 from pipeline.registry import NAMES as STAGE_NAMES
+from pipeline.rundir import MissingInputError
 from tests.conftest import InProcess, Pipeline
 
 pytestmark = pytest.mark.slow
 
 METRICS = {"mse_mm2", "rmse_m", "max_dev_mm", "dtw_mm", "jerk_m2_s5", "n_params", "increments", "final_e_m"}
-SIM_METRICS = {"joint_rms_rad", "joint_max_rad", "rmse_m", "envelope_violations", "violation_s", "contact_force_err_n",
-               "collisions", "goal_error_m", "first_second_rmse_m", "completed"}
+SIM_METRICS = {
+    "joint_rms_rad",
+    "joint_max_rad",
+    "rmse_m",
+    "envelope_violations",
+    "violation_s",
+    "contact_force_err_n",
+    "collisions",
+    "goal_error_m",
+    "first_second_rmse_m",
+    "completed",
+}
 
 
 def _scores(run_dir: Path) -> list[dict[str, str]]:
@@ -31,7 +41,14 @@ def test_stage_all_writes_scores_metrics_and_every_stage(finished_run: Path) -> 
     rows = _scores(finished_run)
     assert {r["case"] for r in rows} == {"Angle", "A"}
     # the quick default executes Angle with pd and incremental_nn (stage simulate)
-    assert {r["method"] for r in rows} == {"dmp", "dmp_plus", "dmp_equal_params", "idmp", "pd", "incremental_nn"}
+    assert {r["method"] for r in rows} == {
+        "dmp",
+        "dmp_plus",
+        "dmp_equal_params",
+        "idmp",
+        "pd",
+        "incremental_nn",
+    }
     assert {r["experiment"] for r in rows} == {"quick"}
     assert METRICS <= {r["metric"] for r in rows}
     assert SIM_METRICS <= {r["metric"] for r in rows if r["method"] == "pd"}
@@ -39,7 +56,9 @@ def test_stage_all_writes_scores_metrics_and_every_stage(finished_run: Path) -> 
     timings = json.loads((finished_run / "score" / "timings.json").read_text())
     assert "Angle/idmp" in timings["fit_s"] and "Angle/pd" in timings["simulate"]
     assert all(math.isfinite(float(r["value"])) for r in rows)
-    increments = {r["case"]: float(r["value"]) for r in rows if r["method"] == "idmp" and r["metric"] == "increments"}
+    increments = {
+        r["case"]: float(r["value"]) for r in rows if r["method"] == "idmp" and r["metric"] == "increments"
+    }
     assert increments == {"Angle": 3.0, "A": 3.0}
     metrics = json.loads((finished_run / "metrics.json").read_text())
     assert all(isinstance(v, (int, float)) for v in metrics.values())
@@ -86,7 +105,9 @@ def test_rerunning_a_stage_invalidates_what_was_built_on_it(inprocess: InProcess
         inprocess("default", "stage=score")
 
 
-def test_an_interrupted_stage_leaves_nothing_a_later_stage_takes_for_complete(inprocess: InProcess, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_an_interrupted_stage_leaves_nothing_a_later_stage_takes_for_complete(
+    inprocess: InProcess, monkeypatch: pytest.MonkeyPatch
+) -> None:
     run_dir = inprocess("default", "stage=[ingest,align,fit_dmp]")
     import pipeline.stages.grow_idmp as grow
 
@@ -96,7 +117,9 @@ def test_an_interrupted_stage_leaves_nothing_a_later_stage_takes_for_complete(in
     monkeypatch.setattr(grow, "errors_csv", crash)  # dies after the skills, before the marker
     with pytest.raises(KeyboardInterrupt):
         inprocess("default", "stage=grow_idmp")
-    assert (run_dir / "grow_idmp" / "rollouts.npz").exists() and not (run_dir / "grow_idmp" / "done.json").exists()
+    assert (run_dir / "grow_idmp" / "rollouts.npz").exists() and not (
+        run_dir / "grow_idmp" / "done.json"
+    ).exists()
     assert not list(run_dir.rglob(".*.tmp-*"))
     with pytest.raises(MissingInputError):
         inprocess("default", "stage=score")
@@ -112,9 +135,17 @@ def test_two_runs_give_identical_scores(finished_run: Path, pipeline: Pipeline) 
     assert again.name == finished_run.name  # same overrides -> same run dir name
 
 
-def test_joblib_sweep_gives_one_run_dir_per_variant_and_compare_reads_them(pipeline: Pipeline, tmp_path: Path) -> None:
+def test_joblib_sweep_gives_one_run_dir_per_variant_and_compare_reads_them(
+    pipeline: Pipeline, tmp_path: Path
+) -> None:
     sweep = tmp_path / "sweep"
-    pipeline("hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "idmp.max_increments=1,3", f"hydra.sweep.dir={sweep}", multirun=True)
+    pipeline(
+        "hydra/launcher=joblib",
+        "hydra.launcher.n_jobs=2",
+        "idmp.max_increments=1,3",
+        f"hydra.sweep.dir={sweep}",
+        multirun=True,
+    )
     variants = sorted(p.parent for p in sweep.rglob("scores.csv") if p.parent.name != "score")
     assert len(variants) == 2
     assert len({v.name for v in variants}) == 2
@@ -138,16 +169,39 @@ def test_bad_input_data_is_a_clean_error(pipeline: Pipeline) -> None:
     [
         ("letters", "letters", {"w", "z", "k", "l"}, {"dmp", "dmp_plus", "dmp_base", "idmp"}, []),
         # simulated: the 3-block skill at the nine targets (cases blocks_3_t0..8), one controller
-        ("obstacle", "obstacle", {"blocks_2", "blocks_3"} | {f"blocks_3_t{k}" for k in range(9)},
-         {"dmp", "dmp_plus", "dmp_base", "idmp"}, ["sim.cases=[blocks_3]"]),
+        (
+            "obstacle",
+            "obstacle",
+            {"blocks_2", "blocks_3"} | {f"blocks_3_t{k}" for k in range(9)},
+            {"dmp", "dmp_plus", "dmp_base", "idmp"},
+            ["sim.cases=[blocks_3]"],
+        ),
     ],
 )
-def test_experiments_2_and_3_end_to_end(tmp_path: Path, data_root: Path, experiment: str, folder: str, cases: set, methods: set, sim: list) -> None:
-    run = InProcess(tmp_path / "runs", [f"experiment={experiment}", f"data.files=[{data_root}/{folder}/*.mcap]",
-                                        "align.n_samples=200", "idmp.max_increments=3", "controller.methods=[incremental_nn]", *sim])
+def test_experiments_2_and_3_end_to_end(
+    tmp_path: Path, data_root: Path, experiment: str, folder: str, cases: set, methods: set, sim: list
+) -> None:
+    run = InProcess(
+        tmp_path / "runs",
+        [
+            f"experiment={experiment}",
+            f"data.files=[{data_root}/{folder}/*.mcap]",
+            "align.n_samples=200",
+            "idmp.max_increments=3",
+            "controller.methods=[incremental_nn]",
+            *sim,
+        ],
+    )
     run_dir = run("default", "stage=all")
     scored = _scores(run_dir / "score")
-    check_metrics = {"mse_ratio_pct", "mse_ratio_base_pct", "max_interp_step_ratio", "plan_min_clearance_m", "plan_collisions", "plan_goal_error_m"}
+    check_metrics = {
+        "mse_ratio_pct",
+        "mse_ratio_base_pct",
+        "max_interp_step_ratio",
+        "plan_min_clearance_m",
+        "plan_collisions",
+        "plan_goal_error_m",
+    }
     rows = [r for r in scored if r["metric"] not in check_metrics]
     assert {r["case"] for r in rows} == cases and {r["method"] for r in rows} == methods | {"incremental_nn"}
     assert all(math.isfinite(float(r["value"])) for r in scored)

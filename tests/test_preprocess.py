@@ -20,7 +20,9 @@ A, W = 0.03, 2 * np.pi  # a 1 Hz sine of 3 cm
 
 
 def _demo(t, x, index=0):
-    return Demonstration(source="test.mcap", index=index, t=np.asarray(t, float), position=np.asarray(x, float), force=None)
+    return Demonstration(
+        source="test.mcap", index=index, t=np.asarray(t, float), position=np.asarray(x, float), force=None
+    )
 
 
 def _sine(t):
@@ -37,7 +39,7 @@ def test_sine_derivatives_match_closed_form(derivative):
     assert a.report["trimmed_s"] == (0.0, 0.0)
     tt = a.t
     v = np.column_stack([A * W * np.cos(W * tt), A * W * np.cos(2 * W * tt), 0.3 * A * W * np.cos(W * tt)])
-    acc = -W**2 * _sine(tt) * np.array([1, 4, 1])
+    acc = -(W**2) * _sine(tt) * np.array([1, 4, 1])
     assert_allclose(a.x, _sine(tt), atol=1e-6)
     assert_allclose(a.xd, v, atol=2e-4 * A * W)
     # savgol (cubic, 15 points = 30 ms) is biased by ~(omega * half-window)^2 / 12: 0.25 % at 2 Hz
@@ -54,7 +56,9 @@ def test_derivatives_are_consistent_with_position():
 
 def test_idle_time_is_trimmed():
     t = np.arange(3000) * 1e-3
-    x = motion_profile(t, 0.8, 2.0, np.zeros(3), np.array([0.1, 0.0, 0.0])) + np.random.default_rng(0).normal(0, 2e-5, (3000, 3))
+    x = motion_profile(t, 0.8, 2.0, np.zeros(3), np.array([0.1, 0.0, 0.0])) + np.random.default_rng(0).normal(
+        0, 2e-5, (3000, 3)
+    )
     a = align(_demo(t, x), AlignParams())
     before, after = a.report["trimmed_s"]
     # min-jerk speed reaches 5 mm/s (of a 156 mm/s peak) ~ 4.5 % of the way: ~0.05 s in (and out)
@@ -78,7 +82,13 @@ def test_gap_is_filled():
 def test_gap_longer_than_max_gap():
     t = np.arange(2001) * 1e-3
     keep = (t < 0.7) | (t > 0.8)
-    with pytest.raises(DataError, match=r"test.mcap: demonstration 0: gap of 0.1020 s after t = 0.699000 s.*expected at most max_gap = 0.05 s"):
+    with pytest.raises(
+        DataError,
+        match=(
+            r"test.mcap: demonstration 0: gap of 0.1020 s after t = 0.699000 s"
+            r".*expected at most max_gap = 0.05 s"
+        ),
+    ):
         align(_demo(t[keep], _sine(t[keep])), AlignParams())
 
 
@@ -86,7 +96,9 @@ def test_nonfinite_refused_or_dropped():
     t = np.arange(2001) * 1e-3
     x = _sine(t)
     x[[300, 301, 1500], 1] = [np.nan, np.inf, np.nan]
-    with pytest.raises(DataError, match=r"demonstration 0: 3 non-finite sample\(s\) \(first at t = 0.300000 s, sample 300\)"):
+    with pytest.raises(
+        DataError, match=r"demonstration 0: 3 non-finite sample\(s\) \(first at t = 0.300000 s, sample 300\)"
+    ):
         align(_demo(t, x), AlignParams())
     a = align(_demo(t, x), AlignParams(drop_nonfinite=True, idle_speed=1e-3))
     assert a.report["n_nonfinite_dropped"] == 3
@@ -98,7 +110,9 @@ def test_time_going_backwards_refused_or_dropped():
     x = _sine(t)
     t_bad = t.copy()
     t_bad[1000] = 0.9985  # a clock glitch
-    with pytest.raises(DataError, match=r"time goes backwards at sample 1000: t = 0.998500 s after 0.999000 s"):
+    with pytest.raises(
+        DataError, match=r"time goes backwards at sample 1000: t = 0.998500 s after 0.999000 s"
+    ):
         align(_demo(t_bad, x), AlignParams())
     a = align(_demo(t_bad, x), AlignParams(drop_backwards=True, idle_speed=1e-3))
     assert a.report["n_backwards_dropped"] == 1
@@ -119,7 +133,9 @@ def test_nan_in_a_log_is_refused_naming_the_file(tmp_path):
     log.position[300, 0] = np.nan  # a device fault, written and read back as NaN
     write_log(tmp_path / "fault.mcap", log)
     (d, _) = segment(read_log(tmp_path / "fault.mcap"), min_samples=100)
-    with pytest.raises(DataError, match=r"fault.mcap: demonstration 0: 1 non-finite sample\(s\) \(first at t = 0.300000 s"):
+    with pytest.raises(
+        DataError, match=r"fault.mcap: demonstration 0: 1 non-finite sample\(s\) \(first at t = 0.300000 s"
+    ):
         align(d, AlignParams())
 
 
@@ -163,7 +179,11 @@ def test_align_styles_common_start_goal_similarity():
         assert_allclose(o.x[-1], G, atol=1e-15)
         # a similarity: all distances scale by the same factor
         s = o.report["style_transform"]["scale"]
-        assert_allclose(np.linalg.norm(np.diff(o.x, axis=0), axis=1), s * np.linalg.norm(np.diff(d.x, axis=0), axis=1), rtol=1e-9)
+        assert_allclose(
+            np.linalg.norm(np.diff(o.x, axis=0), axis=1),
+            s * np.linalg.norm(np.diff(d.x, axis=0), axis=1),
+            rtol=1e-9,
+        )
         assert_allclose(o.xd, np.gradient(o.x, t, axis=0), atol=1e-12)
     default = align_styles([d1, d2])
     assert_allclose(default[0].x[0], (d1.x[0] + d2.x[0]) / 2)

@@ -23,7 +23,11 @@ def _summary(path: Path) -> dict[str, tuple[int, bool, tuple[str, ...]]]:
     out: dict[str, tuple[int, bool, tuple[str, ...]]] = {}
     for chunk in rrc.RrdReader(path).stream().collect().stream():
         rows, _, timelines = out.get(chunk.entity_path, (0, chunk.is_static, ()))
-        out[chunk.entity_path] = (rows + chunk.num_rows, chunk.is_static, tuple(sorted(set(timelines) | set(chunk.timeline_names))))
+        out[chunk.entity_path] = (
+            rows + chunk.num_rows,
+            chunk.is_static,
+            tuple(sorted(set(timelines) | set(chunk.timeline_names))),
+        )
     return out
 
 
@@ -42,7 +46,10 @@ def test_entities_and_lengths(finished_run: Path) -> None:
     assert _roots(s) == {st.root.strip("/") for st in STAGES}
     assert {"ingest", "align", "dmp", "idmp", "sim", "score"} <= _roots(s)
 
-    raw = {(d["source"], int(d["index"])): len(d["t"]) for d in artifacts.load_records(finished_run / "ingest" / "demos.npz")}
+    raw = {
+        (d["source"], int(d["index"])): len(d["t"])
+        for d in artifacts.load_records(finished_run / "ingest" / "demos.npz")
+    }
     assert s["/ingest/Angle/0"][0] == raw["Angle", 0] and s["/ingest/Angle/0"][2] == ("time",)
     assert s["/align/Angle/0"][0] == 200
     for method in ("dmp", "dmp_plus"):
@@ -61,13 +68,27 @@ def test_recording_is_complete_after_each_partial_call(inprocess: InProcess) -> 
     assert _roots(_summary(run_dir / "recording.rrd")) == {"ingest", "align", "dmp"}
 
 
-@pytest.mark.skipif(shutil.which("rerun") is None and not (Path(__import__("sys").executable).parent / "rerun").exists(), reason="no rerun CLI")
+@pytest.mark.skipif(
+    shutil.which("rerun") is None and not (Path(__import__("sys").executable).parent / "rerun").exists(),
+    reason="no rerun CLI",
+)
 def test_two_runs_give_equal_recordings(finished_run: Path, pipeline: Pipeline) -> None:
     pipeline("stage=all")
     (again,) = pipeline.run_dirs()
     cli = shutil.which("rerun") or str(Path(__import__("sys").executable).parent / "rerun")
-    proc = subprocess.run([cli, "rrd", "compare", "--unordered", str(finished_run / "recording.rrd"), str(again / "recording.rrd")],
-                          capture_output=True, text=True, env=env())
+    proc = subprocess.run(
+        [
+            cli,
+            "rrd",
+            "compare",
+            "--unordered",
+            str(finished_run / "recording.rrd"),
+            str(again / "recording.rrd"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env(),
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
 
 

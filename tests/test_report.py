@@ -14,6 +14,7 @@ from omegaconf import OmegaConf
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts import rollouts, runs, scores
 from pipeline.contracts.blends import Blend
+from pipeline.contracts.obstacle import obstacle_skills
 from pipeline.contracts.plan import AlignedDemo, Kind, Plan, Task
 from pipeline.contracts.report import REPORT, figures
 from pipeline.contracts.rollouts import Method, Rollout, method_label
@@ -61,8 +62,16 @@ def test_report_md_is_in_the_run_dir_with_its_figures_and_the_scores_table(finis
 
 
 def test_obstacle_report_checks_the_plan_against_the_boxes(tmp_path: Path, data_root: Path) -> None:
-    run = InProcess(tmp_path / "runs", ["experiment=obstacle", f"data.files=[{data_root}/obstacle/*.mcap]",
-                                        "align.n_samples=200", "idmp.max_increments=3", "sim.enabled=false"])
+    run = InProcess(
+        tmp_path / "runs",
+        [
+            "experiment=obstacle",
+            f"data.files=[{data_root}/obstacle/*.mcap]",
+            "align.n_samples=200",
+            "idmp.max_increments=3",
+            "sim.enabled=false",
+        ],
+    )
     run_dir = run("default", "stage=all")
     for name in ("fig8ab_growth.png", "fig8cd_targets.png", "growth.png"):
         _png_ok(run_dir / "report" / name)
@@ -97,21 +106,25 @@ def test_every_figure_function_writes_a_png(tmp_path: Path) -> None:
     shape = lambda k: np.column_stack([0.03 * s, 0.02 * np.sin((k + 1) * 3 * s), 0 * s])  # noqa: E731
     hop = np.column_stack([0.12 * s, 0 * s, 0.05 * np.sin(np.pi * s)])
     panels = {5: [("dmp", shape(1), 1.0), ("idmp", shape(0), 0.1)], 20: [("dmp", shape(0), 0.2)]}
-    histories = {"w": np.stack([shape(0), shape(1), shape(2)]),
-                 "z": np.stack([shape(0), shape(3), shape(3)])}
+    histories = {"w": np.stack([shape(0), shape(1), shape(2)]), "z": np.stack([shape(0), shape(3), shape(3)])}
     blended = {("w", "z"): [(a, shape(2) * (1 - a) + shape(3) * a) for a in (0.0, 0.5, 1.0)]}
     boxes = {1: OBSTACLE.boxes(1), 2: OBSTACLE.boxes(2)}
     files = [
         accuracy_figure.figure({5: shape(0), 20: shape(0)}, panels, tmp_path / "a.png"),
         accuracy_summary.figure({5: {"dmp": [1.0, 2.0, 3.0], "idmp": [0.1, 0.2, 0.3]}}, tmp_path / "b.png"),
-        styles_figure.figure(shape(0), {"w": shape(2), "z": shape(3)}, histories, tmp_path / "c.png",
-                             every=1),
+        styles_figure.figure(
+            shape(0), {"w": shape(2), "z": shape(3)}, histories, tmp_path / "c.png", every=1
+        ),
         interpolation.figure(blended, tmp_path / "d.png"),
         drawing.figure({"w": shape(2)}, {"w": shape(2) + 1e-4}, tmp_path / "e.png"),
-        obstacle_growth.figure([hop], hop, {"blocks_2": np.stack([hop, hop * 1.1, hop * 1.2])}, boxes,
-                               tmp_path / "f.png"),
-        obstacle_targets.figure({"blocks_2": (hop, np.stack([hop] * 9), OBSTACLE.boxes(2))},
-                                OBSTACLE.targets(), tmp_path / "g.png"),
+        obstacle_growth.figure(
+            [hop], hop, {"blocks_2": np.stack([hop, hop * 1.1, hop * 1.2])}, boxes, tmp_path / "f.png"
+        ),
+        obstacle_targets.figure(
+            {"blocks_2": (hop, np.stack([hop] * 9), OBSTACLE.boxes(2))},
+            OBSTACLE.targets(),
+            tmp_path / "g.png",
+        ),
         growth.figure({"A": np.array([1.0, 0.5, 0.2])}, tmp_path / "h.png"),
     ]
     for f in files:
@@ -127,24 +140,57 @@ def _path(k: float = 0.0, lift: float = 0.0) -> np.ndarray:
     return np.column_stack([0.03 * s, 0.02 * np.sin((k + 1) * 3 * s), lift * np.sin(np.pi * s)])
 
 
-def _rollout(case: str, method: Method, placement: str = "time", solver: str = "local", *,
-             show_placement: bool = False, y: np.ndarray | None = None,
-             errors: np.ndarray | None = None) -> Rollout:
+def _rollout(
+    case: str,
+    method: Method,
+    placement: str = "time",
+    solver: str = "local",
+    *,
+    show_placement: bool = False,
+    y: np.ndarray | None = None,
+    errors: np.ndarray | None = None,
+) -> Rollout:
     """A rollout record as ``fit_dmp``/``grow_idmp`` write it; grown when ``errors`` is given."""
     label = method_label(method, placement, solver, show_placement=show_placement)
     y = _path(1.0) if y is None else y
     grown = errors is not None
     return Rollout(
-        case, method, label, T, y, _path(), 0.1, 10, placement, solver,
-        increments=len(errors) - 1 if grown else None, errors=errors,
+        case,
+        method,
+        label,
+        T,
+        y,
+        _path(),
+        0.1,
+        10,
+        placement,
+        solver,
+        increments=len(errors) - 1 if grown else None,
+        errors=errors,
         history=np.stack([_path(1.0), (_path(1.0) + y) / 2, y]) if grown else None,
     )
 
 
-def _entry(case: str, skill: str, controller: str, n_blocks: int | None = None,
-           k: int | None = None) -> RunEntry:
-    return RunEntry(case, skill, controller, f"{case}__{controller}.npz", "obstacle" if n_blocks else "plane",
-                    n_blocks, k, [0.12, 0.0, 0.0], 100, True, False, False, 0, 0, None)
+def _entry(
+    case: str, skill: str, controller: str, n_blocks: int | None = None, k: int | None = None
+) -> RunEntry:
+    return RunEntry(
+        case,
+        skill,
+        controller,
+        f"{case}__{controller}.npz",
+        "obstacle" if n_blocks else "plane",
+        n_blocks,
+        k,
+        [0.12, 0.0, 0.0],
+        100,
+        True,
+        False,
+        False,
+        0,
+        0,
+        None,
+    )
 
 
 def _score(case: str, method: str, metric: str, value: float) -> Score:
@@ -185,14 +231,25 @@ def test_command_line_shows_the_overrides_once(tmp_path: Path) -> None:
 
 def _accuracy_records() -> tuple[Plan, list[Rollout], list[Score]]:
     """Three sources at two kernel counts, two placements; case names that say nothing about either."""
-    tasks = [Task(f"{src}-{i}", src, [f"{src}/0"], f"{src}/0", f"{src}-{i}", src, n_kernels=n)
-             for src in ("Angle", "A", "Sshape") for i, n in enumerate((5, 10))]
+    tasks = [
+        Task(f"{src}-{i}", src, [f"{src}/0"], f"{src}/0", f"{src}-{i}", src, n_kernels=n)
+        for src in ("Angle", "A", "Sshape")
+        for i, n in enumerate((5, 10))
+    ]
     plan = Plan(Kind.self, tasks, ["time", "random"], ["local", "global"])
-    methods = [(Method.dmp, "local"), (Method.dmp_plus, "local"), (Method.dmp_plus, "global"),
-               (Method.idmp, "local"), (Method.dmp_equal_params, "local")]
+    methods = [
+        (Method.dmp, "local"),
+        (Method.dmp_plus, "local"),
+        (Method.dmp_plus, "global"),
+        (Method.idmp, "local"),
+        (Method.dmp_equal_params, "local"),
+    ]
     # MSE per source, in the order of ``methods``: 'A' and 'Angle' keep IDMP < DMP+ < DMP, 'Sshape' does not
-    mse = {"A": (4.0, 2.0, 3.0, 1.0, 5.0), "Angle": (4.0, 2.0, 3.0, 1.0, 0.5),
-           "Sshape": (4.0, 2.0, 3.0, 5.0, 6.0)}
+    mse = {
+        "A": (4.0, 2.0, 3.0, 1.0, 5.0),
+        "Angle": (4.0, 2.0, 3.0, 1.0, 0.5),
+        "Sshape": (4.0, 2.0, 3.0, 5.0, 6.0),
+    }
     records, rows = [], []
     for task in tasks:
         for placement in plan.placements:
@@ -209,14 +266,18 @@ def test_accuracy_section_per_kernel_count_and_placement(tmp_path: Path) -> None
     text, figures = accuracy.section(plan, records, rows, tmp_path, default_kernels=20)
     assert "### Kernels placed evenly spaced" in text and "### Kernels placed random (seeded)" in text
     assert "| n kernels | what | dmp | dmp_plus | dmp_plus_global | idmp | dmp_equal_params |" in text
-    assert ("| n kernels | what | dmp_random | dmp_plus_random | dmp_plus_global_random | idmp_random "
-            "| dmp_equal_params_random |") in text
+    assert (
+        "| n kernels | what | dmp_random | dmp_plus_random | dmp_plus_global_random | idmp_random "
+        "| dmp_equal_params_random |"
+    ) in text
     assert "| 5 | 'A' | 4 | 2 | 3 | 1 | 5 |" in text and "| 10 | 'A' | 4 | 2 | 3 | 1 | 5 |" in text
     assert "| 5 | median of 2 | 4 | 2 | 3 | 3 | 3.25 |" in text  # medians over 'Angle' and 'Sshape'
     assert "| evenly spaced | 5 | 'A' | holds | holds | IDMP lower |" in text
     assert "| random (seeded) | 10 | 'A' | holds | holds | IDMP lower |" in text
-    assert ("no: IDMP ≥ DMP+ (per shape: holds on 1/2) | no: IDMP ≥ DMP+ (per shape: holds on 1/2) "
-            "| IDMP lower (per shape: IDMP lower on 1/2) |") in text
+    assert (
+        "no: IDMP ≥ DMP+ (per shape: holds on 1/2) | no: IDMP ≥ DMP+ (per shape: holds on 1/2) "
+        "| IDMP lower (per shape: IDMP lower on 1/2) |"
+    ) in text
     assert "same 5 and the same 10 initial kernels" in text
     names = {f.name for f in figures}
     assert names == {"fig3_accuracy_even.png", "fig3_accuracy_random.png", "accuracy_mse_distribution.png"}
@@ -231,9 +292,12 @@ def _styles_records() -> tuple[Plan, list[Rollout], list[Blend], list[Score]]:
     grown = [_rollout(s, Method.idmp, y=_path(k), errors=errors) for k, s in ((2.0, "w"), (3.0, "z"))]
     blend_list = [Blend("w", "z", a, (1 - a) * _path(2.0) + a * _path(3.0)) for a in (0.0, 0.5, 1.0)]
     rows = [
-        _score("w", "idmp", "mse_mm2", 0.02), _score("z", "idmp", "mse_mm2", 0.5),
-        _score("w", "idmp", "mse_ratio_pct", 0.5), _score("w", "idmp", "mse_ratio_base_pct", 0.25),
-        _score("z", "idmp", "mse_ratio_pct", 2.0), _score("z", "idmp", "mse_ratio_base_pct", 1.5),
+        _score("w", "idmp", "mse_mm2", 0.02),
+        _score("z", "idmp", "mse_mm2", 0.5),
+        _score("w", "idmp", "mse_ratio_pct", 0.5),
+        _score("w", "idmp", "mse_ratio_base_pct", 0.25),
+        _score("z", "idmp", "mse_ratio_pct", 2.0),
+        _score("z", "idmp", "mse_ratio_base_pct", 1.5),
         _score("w-z", "idmp", "max_interp_step_ratio", 1.0),
     ]
     return plan, grown, blend_list, rows
@@ -257,8 +321,13 @@ def test_styles_section_reads_the_checks_from_the_scores(tmp_path: Path) -> None
 class _Hop:
     """A stand-in skill: a hop from ``x0`` to ``g`` over the obstacle."""
 
-    def rollout(self, t: np.ndarray, x0: np.ndarray | None = None, g: np.ndarray | None = None,
-                tau: float | None = None) -> np.ndarray:
+    def rollout(
+        self,
+        t: np.ndarray,
+        x0: np.ndarray | None = None,
+        g: np.ndarray | None = None,
+        tau: float | None = None,
+    ) -> np.ndarray:
         s = (t - t[0]) / (t[-1] - t[0])
         x0 = np.zeros(3) if x0 is None else np.asarray(x0)
         g = np.array([0.12, 0.0, 0.0]) if g is None else np.asarray(g)
@@ -266,8 +335,10 @@ class _Hop:
 
 
 def test_obstacle_section_reads_the_plan_checks_from_the_scores(tmp_path: Path) -> None:
-    tasks = [Task(c, c, ["low/0"], f"{c}/0", "low", "low", n_blocks=h, base_n_blocks=1)
-             for c, h in (("tall", 2), ("taller", 3))]
+    tasks = [
+        Task(c, c, ["low/0"], f"{c}/0", "low", "low", n_blocks=h, base_n_blocks=1)
+        for c, h in (("tall", 2), ("taller", 3))
+    ]
     plan = Plan(Kind.transfer, tasks)
     hop = _Hop().rollout(T)
     aligned = {"low/0": AlignedDemo("low", 0, T, hop, np.zeros_like(hop), np.zeros_like(hop))}
@@ -281,9 +352,15 @@ def test_obstacle_section_reads_the_plan_checks_from_the_scores(tmp_path: Path) 
         _score("tall", "idmp", "plan_collisions", 3.0),
         _score("tall", "idmp", "plan_goal_error_m", 0.0),
     ]  # 'taller' not checked: its cells stay empty
-    skills = {("tall", "time"): _Hop(), ("taller", "time"): _Hop()}
+    checked = obstacle_skills(plan, aligned, grown)
+    assert [(c.name, c.method, c.stage, c.n_blocks) for c in checked] == [
+        ("low", "dmp_base", "fit_dmp", 1),
+        ("tall", "idmp", "grow_idmp", 2),
+        ("taller", "idmp", "grow_idmp", 3),
+    ]
+    models = {"tall": _Hop(), "taller": _Hop()}
     executed = [(_entry(f"tall_t{k}", "tall", "incremental_nn", 2, k), hop) for k in (8, 0)]
-    text, figures = obstacle.section(plan, aligned, grown, rows, _Hop(), skills, executed, tmp_path)
+    text, figures = obstacle.section(plan, aligned, grown, rows, checked, _Hop(), models, executed, tmp_path)
     assert "## Experiment 3: obstacles of 1-3 blocks (2 grown skill(s))" in text
     assert "| low | dmp_base | 1 | 4 | 0 | 0.1 |" in text
     assert "| tall | idmp | 2 | -1 | 3 | 0 |" in text
@@ -295,13 +372,18 @@ def test_obstacle_section_reads_the_plan_checks_from_the_scores(tmp_path: Path) 
 
 
 def _sim_records(collisions: float = 0.0) -> tuple[list[Score], list[RunEntry]]:
-    entries = [_entry("s_t0", "s", "pd", 2, 0), _entry("s_t0", "s", "incremental_nn", 2, 0),
-               _entry("low_t0", "low", "incremental_nn", 1, 0)]
+    entries = [
+        _entry("s_t0", "s", "pd", 2, 0),
+        _entry("s_t0", "s", "incremental_nn", 2, 0),
+        _entry("low_t0", "low", "incremental_nn", 1, 0),
+    ]
     rows = [_score("s", "idmp", "mse_mm2", 1.0)]
     for e, goal in zip(entries, (0.003, 0.001, 0.01)):  # the 1-block run misses: not part of the claim
-        rows += [_score(e.case, e.controller, "goal_error_m", goal),
-                 _score(e.case, e.controller, "collisions", collisions if e.n_blocks == 2 else 1.0),
-                 _score(e.case, e.controller, "min_clearance_m", 0.005)]
+        rows += [
+            _score(e.case, e.controller, "goal_error_m", goal),
+            _score(e.case, e.controller, "collisions", collisions if e.n_blocks == 2 else 1.0),
+            _score(e.case, e.controller, "min_clearance_m", 0.005),
+        ]
     return rows, entries
 
 
@@ -337,9 +419,12 @@ def test_scores_table_leaves_the_runs_out_and_growth_merges_shared_errors() -> N
     assert table.splitlines()[0] == "| case | metric | idmp |" and "| s | mse_mm2 | 1 |" in table
     assert "pd" in build.scores_table(rows, [])  # without runs every row is a trajectory's
     shared = np.array([1.0, 0.5, 0.25])
-    grown = [_rollout("w", Method.idmp, errors=shared), _rollout("z", Method.idmp, errors=shared),
-             _rollout("A", Method.idmp, "random", errors=np.array([2.0, 1.0]), show_placement=True),
-             _rollout("A", Method.dmp)]
+    grown = [
+        _rollout("w", Method.idmp, errors=shared),
+        _rollout("z", Method.idmp, errors=shared),
+        _rollout("A", Method.idmp, "random", errors=np.array([2.0, 1.0]), show_placement=True),
+        _rollout("A", Method.dmp),
+    ]
     errors = build.growth_errors(grown, show_placement=True)
     assert list(errors) == ["w, z", "A_random"]
     assert list(build.growth_errors(grown, show_placement=False)) == ["w, z", "A"]
@@ -391,7 +476,10 @@ def test_report_stage_records_and_shows_only_the_figures_made(tmp_path: Path) ->
     report_stage.record(rec, tmp_path, OmegaConf.create({}))
     rec.flush()
     del rec
-    chunks = [c for c in rrc.RrdReader(tmp_path / "r.rrd").stream().collect().stream()
-              if str(c.entity_path).startswith(report_stage.ROOT)]
+    chunks = [
+        c
+        for c in rrc.RrdReader(tmp_path / "r.rrd").stream().collect().stream()
+        if str(c.entity_path).startswith(report_stage.ROOT)
+    ]
     assert {str(c.entity_path) for c in chunks} == {"/report/growth", "/report/fig6_styles"}
     assert all(c.is_static for c in chunks)

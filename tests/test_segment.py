@@ -17,9 +17,18 @@ from ._data_helpers import T0, motion_profile
 
 
 def _log(t, x, button_t=(), pressed=()):
-    return HapticLog(path="test.mcap", t=t, position=x, force=None, joints=None, joint_names=(),
-                     button_t=np.asarray(button_t, float), button_pressed=np.asarray(pressed, bool),
-                     topics_found={}, time_origin_ns=T0)
+    return HapticLog(
+        path="test.mcap",
+        t=t,
+        position=x,
+        force=None,
+        joints=None,
+        joint_names=(),
+        button_t=np.asarray(button_t, float),
+        button_pressed=np.asarray(pressed, bool),
+        topics_found={},
+        time_origin_ns=T0,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +57,9 @@ def test_button_pressed_never_released():
 
 def test_bouncing_press_extends_one_demonstration_and_stray_release_is_ignored():
     t = np.arange(1000) * 1e-3
-    log = _log(t, np.zeros((1000, 3)), [0.05, 0.1, 0.12, 0.5, 0.7, 0.9], [False, True, True, False, True, False])
+    log = _log(
+        t, np.zeros((1000, 3)), [0.05, 0.1, 0.12, 0.5, 0.7, 0.9], [False, True, True, False, True, False]
+    )
     demos = segment(log, min_samples=10)
     assert [(round(d.t[0], 3), round(d.t[-1], 3)) for d in demos] == [(0.1, 0.5), (0.7, 0.9)]
 
@@ -56,7 +67,13 @@ def test_bouncing_press_extends_one_demonstration_and_stray_release_is_ignored()
 def test_demonstration_shorter_than_min_samples():
     t = np.arange(1000) * 1e-3
     log = _log(t, np.zeros((1000, 3)), [0.1, 0.2, 0.5, 0.9], [True, False, True, False])
-    with pytest.raises(DataError, match=r"demonstration 0 \(t = 0.100 .. 0.200 s, by button press/release\) has 101 samples; expected at least min_samples = 200"):
+    with pytest.raises(
+        DataError,
+        match=(
+            r"demonstration 0 \(t = 0.100 .. 0.200 s, by button press/release\) has 101 samples; "
+            r"expected at least min_samples = 200"
+        ),
+    ):
         segment(log, min_samples=200)
 
 
@@ -79,8 +96,11 @@ def test_onset_segmentation_finds_each_motion():
 
 def test_onset_used_when_button_ignored(lasa):
     log, truth = lasa
-    by_motion = segment(dataclasses.replace(log, button_t=np.zeros(0), button_pressed=np.zeros(0, bool)),
-                        min_samples=100, onset_speed=0.005)
+    by_motion = segment(
+        dataclasses.replace(log, button_t=np.zeros(0), button_pressed=np.zeros(0, bool)),
+        min_samples=100,
+        onset_speed=0.005,
+    )
     # each demonstration and each pen-up transit between them moves: 7 + 6 intervals
     assert len(by_motion) == 13
     for d, tr in zip(by_motion[::2], truth):
@@ -91,7 +111,8 @@ def test_hysteresis_and_debounce():
     t = np.arange(4000) * 1e-3
     # one reach with a 0.1 s near-stop in the middle: one demonstration, not two
     x = motion_profile(t, 1.0, 1.6, np.zeros(3), np.array([0.05, 0, 0])) + motion_profile(
-        t, 1.7, 2.3, np.zeros(3), np.array([0.05, 0, 0]))
+        t, 1.7, 2.3, np.zeros(3), np.array([0.05, 0, 0])
+    )
     assert len(onset_intervals(t, x, onset_speed=0.005)) == 1
     # speed hovering around the threshold: a 6 mm/s drift with noise stays one interval
     drift = np.column_stack([0.006 * t, np.zeros_like(t), np.zeros_like(t)])

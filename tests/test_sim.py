@@ -45,8 +45,15 @@ def _random_configs(n, seed=0):
 def test_urdf_loads_with_published_link_lengths(client):
     arm = Arm(client)
     names = [p.getJointInfo(arm.body, j, physicsClientId=client)[1].decode() for j in range(7)]
-    assert names == ["waist", "shoulder", "elbow", "pen_mount", "pen_tip_joint", "crank_joint",
-                     "link_c_joint"]
+    assert names == [
+        "waist",
+        "shoulder",
+        "elbow",
+        "pen_mount",
+        "pen_tip_joint",
+        "crank_joint",
+        "link_c_joint",
+    ]
     # PHANToM Premium 1.5, Cavusoglu & Feygin 2001: l1 = 0.215 m, l2 = 0.170 m
     assert_allclose([GEOM.l1, GEOM.l2], [0.215, 0.170])
     q = np.zeros(3)
@@ -57,11 +64,28 @@ def test_urdf_loads_with_published_link_lengths(client):
 # Cavusoglu & Feygin 2001, the PHANToM 1.5's parameters (SI), with the two long-axis moments raised
 # to the triangle inequality as phantom.urdf documents (be: 0.591e-4 -> 1.04e-4, df: 0.629e-4 -> 0.87e-4)
 CAVUSOGLU = dict(
-    ma=0.0202, Iaxx=0.4864e-4, Iayy=0.001843e-4, Iazz=0.4864e-4,
-    mc=0.0249, Icxx=0.959e-4, Icyy=0.959e-4, Iczz=0.0051e-4,
-    mbe=0.2359, Ibexx=11.09e-4, Ibeyy=10.06e-4, Ibezz=1.04e-4,
-    mdf=0.1906, Idfxx=7.11e-4, Idfyy=0.87e-4, Idfzz=6.246e-4,
-    Ibaseyy=11.87e-4, l1=0.215, l2=0.170, l3=0.0325, l5=-0.0368, l6=0.0527,
+    ma=0.0202,
+    Iaxx=0.4864e-4,
+    Iayy=0.001843e-4,
+    Iazz=0.4864e-4,
+    mc=0.0249,
+    Icxx=0.959e-4,
+    Icyy=0.959e-4,
+    Iczz=0.0051e-4,
+    mbe=0.2359,
+    Ibexx=11.09e-4,
+    Ibeyy=10.06e-4,
+    Ibezz=1.04e-4,
+    mdf=0.1906,
+    Idfxx=7.11e-4,
+    Idfyy=0.87e-4,
+    Idfzz=6.246e-4,
+    Ibaseyy=11.87e-4,
+    l1=0.215,
+    l2=0.170,
+    l3=0.0325,
+    l5=-0.0368,
+    l6=0.0527,
 )
 
 
@@ -71,19 +95,41 @@ def _cavusoglu_M_G(theta, g=9.81):
     _, t2, t3 = theta
     l1, l2, l3, ma, mc = k["l1"], k["l2"], k["l3"], k["ma"], k["mc"]
     M = np.zeros((3, 3))
-    M[0, 0] = (0.125 * (4 * k["Iayy"] + 4 * k["Iazz"] + 8 * k["Ibaseyy"] + 4 * k["Ibeyy"] + 4 * k["Ibezz"]
-                        + 4 * k["Icyy"] + 4 * k["Iczz"] + 4 * k["Idfyy"] + 4 * k["Idfzz"] + 4 * l1**2 * ma
-                        + l2**2 * ma + l1**2 * mc + 4 * l3**2 * mc)
-               + 0.125 * (4 * k["Ibeyy"] - 4 * k["Ibezz"] + 4 * k["Icyy"] - 4 * k["Iczz"]
-                          + l1**2 * (4 * ma + mc)) * np.cos(2 * t2)
-               + 0.125 * (4 * k["Iayy"] - 4 * k["Iazz"] + 4 * k["Idfyy"] - 4 * k["Idfzz"] - l2**2 * ma
-                          - 4 * l3**2 * mc) * np.cos(2 * t3)
-               + l1 * (l2 * ma + l3 * mc) * np.cos(t2) * np.sin(t3))
+    M[0, 0] = (
+        0.125
+        * (
+            4 * k["Iayy"]
+            + 4 * k["Iazz"]
+            + 8 * k["Ibaseyy"]
+            + 4 * k["Ibeyy"]
+            + 4 * k["Ibezz"]
+            + 4 * k["Icyy"]
+            + 4 * k["Iczz"]
+            + 4 * k["Idfyy"]
+            + 4 * k["Idfzz"]
+            + 4 * l1**2 * ma
+            + l2**2 * ma
+            + l1**2 * mc
+            + 4 * l3**2 * mc
+        )
+        + 0.125
+        * (4 * k["Ibeyy"] - 4 * k["Ibezz"] + 4 * k["Icyy"] - 4 * k["Iczz"] + l1**2 * (4 * ma + mc))
+        * np.cos(2 * t2)
+        + 0.125
+        * (4 * k["Iayy"] - 4 * k["Iazz"] + 4 * k["Idfyy"] - 4 * k["Idfzz"] - l2**2 * ma - 4 * l3**2 * mc)
+        * np.cos(2 * t3)
+        + l1 * (l2 * ma + l3 * mc) * np.cos(t2) * np.sin(t3)
+    )
     M[1, 1] = 0.25 * (4 * (k["Ibexx"] + k["Icxx"] + l1**2 * ma) + l1**2 * mc)
     M[1, 2] = M[2, 1] = -0.5 * l1 * (l2 * ma + l3 * mc) * np.sin(t2 - t3)
     M[2, 2] = 0.25 * (4 * k["Iaxx"] + 4 * k["Idfxx"] + l2**2 * ma + 4 * l3**2 * mc)
-    G = np.array([0.0, 0.5 * g * (2 * l1 * ma + 2 * k["l5"] * k["mbe"] + l1 * mc) * np.cos(t2),
-                  0.5 * g * (l2 * ma + 2 * l3 * mc - 2 * k["l6"] * k["mdf"]) * np.sin(t3)])
+    G = np.array(
+        [
+            0.0,
+            0.5 * g * (2 * l1 * ma + 2 * k["l5"] * k["mbe"] + l1 * mc) * np.cos(t2),
+            0.5 * g * (l2 * ma + 2 * l3 * mc - 2 * k["l6"] * k["mdf"]) * np.sin(t3),
+        ]
+    )
     return M, G
 
 
@@ -104,6 +150,7 @@ def test_rigid_body_model_is_the_published_phantom_model(tmp_path):
     model = RigidBodyModel(bare)
     # the paper's absolute angles: theta2 = shoulder, theta3 = shoulder + elbow + pi/2
     T = np.array([[1.0, 0, 0], [0, 1, 0], [0, 1, 1]])
+
     def published(q):
         M, G = _cavusoglu_M_G(T @ q + [0, 0, np.pi / 2])
         return T.T @ M @ T, T.T @ G
@@ -119,7 +166,9 @@ def test_rigid_body_model_is_the_published_phantom_model(tmp_path):
             qd, eps = rng.uniform(-2, 2, 3), 1e-6
             dM = [(published(q + eps * e)[0] - published(q - eps * e)[0]) / (2 * eps) for e in np.eye(3)]
             h = sum(qd[k] * dM[k] for k in range(3)) @ qd - 0.5 * np.array([qd @ dMk @ qd for dMk in dM])
-            assert_allclose(model.inverse_dynamics(q, qd, np.zeros(3)) - model.gravity(q), h, rtol=0, atol=1e-8)
+            assert_allclose(
+                model.inverse_dynamics(q, qd, np.zeros(3)) - model.gravity(q), h, rtol=0, atol=1e-8
+            )
     finally:
         model.close()
 
@@ -136,7 +185,9 @@ def test_a_urdf_without_the_loop_constraint_is_refused(tmp_path):
     tree.write(broken)
     client = p.connect(p.DIRECT)
     try:
-        with pytest.raises(ValueError, match=r"no_mimic.urdf: movable joint 'crank_joint' is neither actuated"):
+        with pytest.raises(
+            ValueError, match=r"no_mimic.urdf: movable joint 'crank_joint' is neither actuated"
+        ):
             Arm(client, broken)
     finally:
         p.disconnect(client)
@@ -172,15 +223,18 @@ def test_gear_constraints_close_the_parallelogram():
         arm.reset(q, qd)
         # without the URDF's joint friction and damping, which the folded model does not contain
         tree = list(arm.structure.tree)
-        p.setJointMotorControlArray(arm.body, tree, p.VELOCITY_CONTROL, forces=[0.0] * len(tree),
-                                    physicsClientId=client)
+        p.setJointMotorControlArray(
+            arm.body, tree, p.VELOCITY_CONTROL, forces=[0.0] * len(tree), physicsClientId=client
+        )
         for j in tree:
             p.changeDynamics(arm.body, j, jointDamping=0.0, physicsClientId=client)
         tau = np.array([0.002, 0.005, -0.002])
         errors = []
         for _ in range(200):
             q, qd = arm.state()
-            predicted = np.linalg.solve(model.mass_matrix(q), tau - model.inverse_dynamics(q, qd, np.zeros(3)))
+            predicted = np.linalg.solve(
+                model.mass_matrix(q), tau - model.inverse_dynamics(q, qd, np.zeros(3))
+            )
             arm.apply(tau)
             p.stepSimulation(physicsClientId=client)
             errors.append(np.abs((arm.state()[1] - qd) / 1e-3 - predicted).max() / np.abs(predicted).max())
@@ -219,8 +273,15 @@ def test_forward_kinematics_and_jacobian_match_pybullet(client):
         arm.reset(q, np.zeros(3))
         assert_allclose(forward(q, GEOM), arm.tip_position(), atol=1e-6)
         zeros = [0.0] * len(arm.structure.tree)
-        lin, _ = p.calculateJacobian(arm.body, arm.tip_link, [0, 0, 0], arm.structure.tree_positions(q),
-                                     zeros, zeros, physicsClientId=client)
+        lin, _ = p.calculateJacobian(
+            arm.body,
+            arm.tip_link,
+            [0, 0, 0],
+            arm.structure.tree_positions(q),
+            zeros,
+            zeros,
+            physicsClientId=client,
+        )
         assert_allclose(jacobian(q, GEOM), np.array(lin) @ arm.structure.S, atol=1e-6)
 
 
@@ -263,8 +324,11 @@ def test_nominal_model_differs_by_the_configured_error():
         Mdot = (true.mass_matrix(q + h * qd) - true.mass_matrix(q - h * qd)) / (2 * h)
         N = Mdot - 2 * true.coriolis_matrix(q, qd)
         assert_allclose(N + N.T, 0.0, atol=1e-9)
-        assert_allclose(true.coriolis_matrix(q, qd) @ qd + true.gravity(q),
-                        true.inverse_dynamics(q, qd, np.zeros(3)), atol=1e-12)
+        assert_allclose(
+            true.coriolis_matrix(q, qd) @ qd + true.gravity(q),
+            true.inverse_dynamics(q, qd, np.zeros(3)),
+            atol=1e-12,
+        )
     finally:
         for m in (true, exact, off):
             m.close()
@@ -295,8 +359,9 @@ def test_too_tight_envelope_records_violation_and_ends_cleanly():
     tight = Envelope(v0=2e-5, vinf=1e-5, kappa=1.0)
     ctrl = IncrementalNNController(tight)
     for stop in (False, True):
-        r = execute(t, x, WritingPlane(), ctrl, q0_offset=[1e-3, 0, 0], stop_on_violation=stop,
-                    progress=False)
+        r = execute(
+            t, x, WritingPlane(), ctrl, q0_offset=[1e-3, 0, 0], stop_on_violation=stop, progress=False
+        )
         assert r.violated and r.violation_time is not None and r.metrics["violations"] >= 1
         for a in (r.q, r.e, r.tau, r.x_exec, r.contact_force):
             assert np.isfinite(a).all()
@@ -348,9 +413,12 @@ def test_incremental_nn_beats_pd_and_computed_torque_with_model_error(case):
         (t, x), scene = letter_like(1.5), WritingPlane
     else:
         (t, x), scene = obstacle_like(1, duration=2.0), ObstacleScene
-    runs = {c.name: execute(t, x, scene(), c, model_error=0.2, progress=False)
-            for c in (PDController(), ComputedTorqueController(), IncrementalNNController())}
+    runs = {
+        c.name: execute(t, x, scene(), c, model_error=0.2, progress=False)
+        for c in (PDController(), ComputedTorqueController(), IncrementalNNController())
+    }
     nn = runs["incremental_nn"]
     assert nn.completed and not nn.violated and nn.metrics["violations"] == 0
-    assert nn.metrics["cartesian_rmse"] < 0.5 * min(runs["pd"].metrics["cartesian_rmse"],
-                                                   runs["computed_torque"].metrics["cartesian_rmse"])
+    assert nn.metrics["cartesian_rmse"] < 0.5 * min(
+        runs["pd"].metrics["cartesian_rmse"], runs["computed_torque"].metrics["cartesian_rmse"]
+    )

@@ -13,13 +13,26 @@ import numpy as np
 import pytest
 import rerun.chunk as rrc
 
-from pipeline.sim.scoring import contact_force_error, run_metrics
 from pipeline.contracts import runs
+from pipeline.sim.scoring import contact_force_error, run_metrics
 from tests.conftest import InProcess, Pipeline
 
 pytestmark = pytest.mark.slow
 
-ARRAYS = {"t", "x_plan", "x_exec", "q_d", "q", "e", "lower", "upper", "tau", "contact_force", "clearance", "flags"}
+ARRAYS = {
+    "t",
+    "x_plan",
+    "x_exec",
+    "q_d",
+    "q",
+    "e",
+    "lower",
+    "upper",
+    "tau",
+    "contact_force",
+    "clearance",
+    "flags",
+}
 
 
 def _rows(run_dir: Path) -> list[dict[str, str]]:
@@ -28,7 +41,9 @@ def _rows(run_dir: Path) -> list[dict[str, str]]:
 
 
 def _value(rows: list[dict[str, str]], case: str, method: str, metric: str) -> float:
-    (v,) = [float(r["value"]) for r in rows if (r["case"], r["method"], r["metric"]) == (case, method, metric)]
+    (v,) = [
+        float(r["value"]) for r in rows if (r["case"], r["method"], r["metric"]) == (case, method, metric)
+    ]
     return v
 
 
@@ -36,7 +51,10 @@ def test_stage_all_writes_the_runs_and_records_them(finished_run: Path) -> None:
     sim = finished_run / "simulate"
     summary = json.loads((sim / "summary.json").read_text())
     assert summary["methods"] == ["pd", "incremental_nn"]
-    assert [(r["case"], r["controller"]) for r in summary["runs"]] == [("Angle", "pd"), ("Angle", "incremental_nn")]
+    assert [(r["case"], r["controller"]) for r in summary["runs"]] == [
+        ("Angle", "pd"),
+        ("Angle", "incremental_nn"),
+    ]
     run = runs.load_run(sim / "Angle__incremental_nn.npz")
     assert ARRAYS <= set(run)
     T = len(run["t"])
@@ -53,8 +71,14 @@ def test_stage_all_writes_the_runs_and_records_them(finished_run: Path) -> None:
         rows[c.entity_path] = rows.get(c.entity_path, 0) + c.num_rows
     ctrl = "/sim/Angle/incremental_nn"
     assert "/sim/Angle/plan" in rows and f"{ctrl}/executed" in rows
-    for entity in (f"{ctrl}/pen/x/plan", f"{ctrl}/pen/z/executed", f"{ctrl}/joint0/error", f"{ctrl}/joint2/upper",
-                   f"{ctrl}/joint1/tau", f"{ctrl}/contact_force"):
+    for entity in (
+        f"{ctrl}/pen/x/plan",
+        f"{ctrl}/pen/z/executed",
+        f"{ctrl}/joint0/error",
+        f"{ctrl}/joint2/upper",
+        f"{ctrl}/joint1/tau",
+        f"{ctrl}/contact_force",
+    ):
         assert abs(rows[entity] - T / 10) <= 1, entity  # downsampled 1 kHz -> 100 Hz
     timelines = {n for c in chunks if c.entity_path == f"{ctrl}/joint0/error" for n in c.timeline_names}
     assert timelines == {"time"}
@@ -65,10 +89,17 @@ def test_weights_are_carried_and_scores_are_reproducible(inprocess: InProcess) -
     run_dir = inprocess("reuse", "stage=all", *overrides)
     summary = json.loads((run_dir / "simulate" / "summary.json").read_text())["runs"]
     reuse = [r for r in summary if r["controller"] == "incremental_nn"]
-    assert [r["case"] for r in reuse] == ["A", "Angle"] and reuse[1]["reused_from"] == "A" and reuse[0]["reused_from"] is None
+    assert (
+        [r["case"] for r in reuse] == ["A", "Angle"]
+        and reuse[1]["reused_from"] == "A"
+        and reuse[0]["reused_from"] is None
+    )
     scratch = {r["case"]: r["centres"] for r in summary if r["controller"] == "incremental_nn_scratch"}
     assert reuse[1]["centres"] > scratch["Angle"]  # W = [W_ori | W_ex]: A's centres kept
-    first = [runs.load_run(run_dir / "simulate" / f"A__{m}.npz")["q"] for m in ("incremental_nn", "incremental_nn_scratch")]
+    first = [
+        runs.load_run(run_dir / "simulate" / f"A__{m}.npz")["q"]
+        for m in ("incremental_nn", "incremental_nn_scratch")
+    ]
     assert np.array_equal(*first)  # nothing to reuse on the first skill: the same run
     rows = _rows(run_dir)
     assert all(math.isfinite(float(r["value"])) for r in rows)
@@ -101,7 +132,12 @@ def test_unreachable_plan_is_a_clean_error_before_any_simulation(pipeline: Pipel
 
 def test_unknown_controller_is_refused_at_composition(pipeline: Pipeline) -> None:
     proc = pipeline("stage=all", "controller.methods=[pid]", check=False)
-    assert proc.returncode != 0 and "pid" in proc.stderr and "incremental_nn" in proc.stderr and "Traceback" not in proc.stderr
+    assert (
+        proc.returncode != 0
+        and "pid" in proc.stderr
+        and "incremental_nn" in proc.stderr
+        and "Traceback" not in proc.stderr
+    )
     assert not pipeline.run_dirs()  # nothing ran
 
 
@@ -115,10 +151,20 @@ def test_run_metrics_on_a_synthetic_run() -> None:
     force = np.zeros((T, 3))
     force[:, 2] = 1.0
     run = {
-        "t": t, "x_plan": x, "x_cmd": x, "x_exec": x + [0.0, 0.001, 0.0], "e": e,
-        "lower": np.full((T, 3), -0.01), "upper": np.full((T, 3), 0.01), "contact_force": force,
-        "clearance": np.array([[0.0, 0.01], [1.0, 0.004]]), "goal": x[-1], "force_gain": 0.8,
-        "completed": 1, "collisions": 0, "has_obstacle": 1,
+        "t": t,
+        "x_plan": x,
+        "x_cmd": x,
+        "x_exec": x + [0.0, 0.001, 0.0],
+        "e": e,
+        "lower": np.full((T, 3), -0.01),
+        "upper": np.full((T, 3), 0.01),
+        "contact_force": force,
+        "clearance": np.array([[0.0, 0.01], [1.0, 0.004]]),
+        "goal": x[-1],
+        "force_gain": 0.8,
+        "completed": 1,
+        "collisions": 0,
+        "has_obstacle": 1,
     }
     m = run_metrics(run)
     assert m["rmse_m"] == pytest.approx(0.001) and m["goal_error_m"] == pytest.approx(0.001)

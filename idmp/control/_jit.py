@@ -8,7 +8,8 @@ Python/numpy source runs unchanged, only slower.  Set ``IDMP_NO_NUMBA=1`` to for
 from __future__ import annotations
 
 import os
-from typing import Callable, TypeVar
+from collections.abc import Callable
+from typing import TypeVar
 
 F = TypeVar("F", bound=Callable)
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import enum
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -36,11 +36,11 @@ from numpy.typing import ArrayLike
 
 from idmp.control._jit import maybe_njit, specialised
 from idmp.control.envelope import Envelope, barrier_core
+from idmp.control.gains import NNGains
 from idmp.control.rbf import IncrementalRBF
-from idmp.validation import keyword_default
 
 
-class ControllerKind(str, enum.Enum):
+class ControllerKind(enum.StrEnum):
     """The controllers of this module, by the name :func:`make_controller` takes."""
 
     pd = "pd"
@@ -90,9 +90,7 @@ class Plan:
 # ----------------------------------------------------------------------------- functional core
 
 
-def pd_torque(
-    e: np.ndarray, ed: np.ndarray, kp: np.ndarray, kd: np.ndarray, g_ff: np.ndarray
-) -> np.ndarray:
+def pd_torque(e: np.ndarray, ed: np.ndarray, kp: np.ndarray, kd: np.ndarray, g_ff: np.ndarray) -> np.ndarray:
     """PD with feed-forward gravity: ``tau = Kp e + Kd e' + G^(q_d)``."""
     return kp * e + kd * ed + g_ff
 
@@ -237,7 +235,7 @@ class Controller(ABC):
     def torque(self, k: int, q: np.ndarray, qd: np.ndarray, tau_e_hat: np.ndarray) -> np.ndarray:
         """Joint torque command at step ``k``."""
 
-    def finish(self) -> None:
+    def finish(self) -> None:  # noqa: B027  (an optional hook: most controllers have nothing to publish)
         """Called after the last step (learning controllers publish their state here)."""
 
 
@@ -293,60 +291,6 @@ class ComputedTorqueController(Controller):
             computed_torque(self.model, q, qd, plan.qdd[k], plan.q[k] - q, plan.qd[k] - qd, self.kp, self.kd)
             - tau_e_hat
         )
-
-
-@dataclass
-class NNGains:
-    """Gains of law (32)/(44) (see ``docs/controller.md``).
-
-    Attributes
-    ----------
-    Lambda : float or (n,)
-        ``Lambda`` in ``alpha = q_d' + Lambda e`` (1/s); must exceed ``envelope.kappa``. Default 30.
-    K_tau : float or (n,)
-        Velocity-error gain ``K_tau`` (N m s/rad). Default 0.1.
-    k_b : float
-        Barrier gain of ``F(e)`` (N m rad). Default 5e-5 (``F`` ~ ``K_tau Lambda e`` at half the
-        final envelope; at ``xi_max`` its stiffness stays below what a 1 kHz loop tolerates).
-    xi_max : float
-        Normalised error at which ``F`` is clipped in the discrete loop. Default 0.95.
-    gamma : float
-        Adaptation gain: ``Gamma_s = gamma I``, divided by the mean feature energy when
-        ``normalise_gamma``. Default 20.
-    k_s : float
-        Leakage ``K_s`` (sigma-modification). Default 1e-3.
-    robust_u : float or (n,)
-        Robust-term amplitude ``u`` of ``tau_r = u tanh(u delta / varpi)`` (N m). Default 0.02.
-    robust_varpi : float
-        ``varpi`` (N m rad/s, so that ``u delta / varpi`` is dimensionless; smaller is closer to
-        ``u sign(delta)``). Default 0.01.
-    widths : (2n,)
-        RBF widths for ``z = (q_d, q_d')``: rad then rad/s. Default 0.05 rad, 0.25 rad/s.
-    add_radius : float
-        New centre where the plan is farther than this many widths from all centres. Default: that
-        of :class:`~idmp.control.rbf.IncrementalRBF` (1.0).
-    normalise_gamma : bool
-        Use ``Gamma_s = gamma / mean_t |S(z_d(t))|^2``: the adaptation loop's gain is
-        ``Gamma_s |S|^2 / M``, so normalising by the feature energy along the plan lets one ``gamma``
-        serve any centre layout (a chain of centres one width apart has ``|S|^2 ~ 1.8``, a 6-D
-        lattice ~30).  Default True.
-    s_min : float
-        Features below this are treated as exactly zero (both in ``W^T S`` and in (44)), so a step
-        touches only the active centres. Default 1e-6 (0 keeps every centre).
-    """
-
-    Lambda: ArrayLike = 30.0
-    K_tau: ArrayLike = 0.1
-    k_b: float = 5e-5
-    xi_max: float = 0.95
-    gamma: float = 20.0
-    k_s: float = 1e-3
-    robust_u: ArrayLike = 0.02
-    robust_varpi: float = 0.01
-    widths: ArrayLike = field(default_factory=lambda: [0.05] * 3 + [0.25] * 3)
-    add_radius: float = keyword_default(IncrementalRBF, "add_radius")
-    normalise_gamma: bool = True
-    s_min: float = 1e-6
 
 
 class AdaptiveNNController(Controller):
@@ -416,7 +360,9 @@ class AdaptiveNNController(Controller):
         vec = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (n,))  # noqa: E731
         self._p = np.concatenate(
             [
-                vec(g.Lambda), vec(g.K_tau), vec(g.robust_u),
+                vec(g.Lambda),
+                vec(g.K_tau),
+                vec(g.robust_u),
                 [g.k_b, g.xi_max, g.robust_varpi, self.gamma_s * plan.dt, g.k_s],
             ]
         )
@@ -424,8 +370,17 @@ class AdaptiveNNController(Controller):
         self._c = np.ones(1)
         # compile (numba) outside the control loop, on throw-away copies of the weights
         self._step = specialised(
-            nn_step, 0, np.zeros(n), np.zeros(n), np.zeros(n), self._P, self._SI, self._SV,
-            self._U.copy(), self._c.copy(), self._p,
+            nn_step,
+            0,
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
+            self._P,
+            self._SI,
+            self._SV,
+            self._U.copy(),
+            self._c.copy(),
+            self._p,
         )
 
     def finish(self) -> None:
@@ -438,8 +393,16 @@ class AdaptiveNNController(Controller):
     def torque(self, k, q, qd, tau_e_hat):
         f64 = np.float64  # the specialised kernel takes exactly C-contiguous float64 vectors
         return self._step(
-            int(k), np.ascontiguousarray(q, f64), np.ascontiguousarray(qd, f64),
-            np.ascontiguousarray(tau_e_hat, f64), self._P, self._SI, self._SV, self._U, self._c, self._p,
+            int(k),
+            np.ascontiguousarray(q, f64),
+            np.ascontiguousarray(qd, f64),
+            np.ascontiguousarray(tau_e_hat, f64),
+            self._P,
+            self._SI,
+            self._SV,
+            self._U,
+            self._c,
+            self._p,
         )
 
 

@@ -60,9 +60,7 @@ class IncrementalRBF:
         self.n_out = int(n_out)
         self.add_radius = float(add_radius)
         d = self.widths.size
-        self.centres = (
-            np.empty((0, d)) if centres is None else np.array(centres, dtype=float).reshape(-1, d)
-        )
+        self.centres = np.empty((0, d)) if centres is None else np.array(centres, dtype=float).reshape(-1, d)
         if weights is None:
             self.weights = np.zeros((len(self.centres), self.n_out))
         else:
@@ -139,14 +137,19 @@ class IncrementalRBF:
         }
 
     @classmethod
-    def from_state(cls, state: dict[str, np.ndarray]) -> "IncrementalRBF":
+    def from_state(cls, state: dict[str, np.ndarray]) -> IncrementalRBF:
         """Inverse of :meth:`state`."""
-        net = cls(state["widths"], np.shape(state["weights"])[1], float(state["add_radius"]),
-                  state["centres"], state["weights"])
+        net = cls(
+            state["widths"],
+            np.shape(state["weights"])[1],
+            float(state["add_radius"]),
+            state["centres"],
+            state["weights"],
+        )
         net.n_original = int(state["n_original"])
         return net
 
-    def copy(self) -> "IncrementalRBF":
+    def copy(self) -> IncrementalRBF:
         """An independent copy (centres, weights, widths)."""
         out = IncrementalRBF(self.widths, self.n_out, self.add_radius, self.centres, self.weights)
         out.n_original = self.n_original

@@ -30,9 +30,7 @@ def outside_envelope(e: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> np.nda
     return np.any((e <= lower) | (e >= upper) | ~np.isfinite(e), axis=-1)
 
 
-def envelope_violations(
-    t: ArrayLike, e: ArrayLike, lower: ArrayLike, upper: ArrayLike
-) -> dict[str, float]:
+def envelope_violations(t: ArrayLike, e: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> dict[str, float]:
     """Envelope violations: number of episodes, total duration (s), first time (nan if none)."""
     t = np.asarray(t, dtype=float)
     out = outside_envelope(e, lower, upper)
@@ -67,6 +65,8 @@ def tracking_summary(
     out["first_second_rmse"] = first_window_error(t, x, x_ref, window)
     v = envelope_violations(t, e, lower, upper)
     out["violations"], out["violation_duration"], out["first_violation_time"] = (
-        float(v["count"]), v["duration"], v["first_time"],
+        float(v["count"]),
+        v["duration"],
+        v["first_time"],
     )
     return out

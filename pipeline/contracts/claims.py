@@ -18,8 +18,8 @@ Experiment 3 (``kind=transfer``), for every skill generalised to the nine target
 ``plan_collisions``       1 if the plan enters a box, else 0 (the skill's row: how many of the nine);
 ``plan_goal_error_m``     distance of the plan's last point to its target.
 
-Under the paper's controller the executed skills of :data:`CLAIM_MIN_BLOCKS` and more blocks reach every target
-(``goal_error_m`` < :data:`MAX_GOAL_ERROR_M`) without collision and with clearance >=
+Under the paper's controller the executed skills of :data:`CLAIM_MIN_BLOCKS` and more blocks reach
+every target (``goal_error_m`` < :data:`MAX_GOAL_ERROR_M`) without collision and with clearance >=
 :data:`MIN_CLEARANCE_M`.
 """
 

@@ -52,17 +52,27 @@ class ObstacleSkill:
         return models.load_model(inputs[self.stage], self.case, self.placement)
 
 
-def obstacle_skills(plan: Plan, aligned: Mapping[str, AlignedDemo], grown: Sequence[Rollout]) -> list[ObstacleSkill]:
+def obstacle_skills(
+    plan: Plan, aligned: Mapping[str, AlignedDemo], grown: Sequence[Rollout]
+) -> list[ObstacleSkill]:
     """The base DMP (when its demonstrations cross a known obstacle height) and every grown IDMP whose
     target crosses one, in that order."""
     task0 = plan.tasks[0]
     out = []
     if task0.base_n_blocks is not None:  # the 1-block DMP the growth starts from, generalised likewise
         first = aligned[task0.base[0]]
-        out.append(ObstacleSkill(
-            task0.base_name, method_label(Method.dmp_base), "fit_dmp", task0.case, None, task0.base_n_blocks,
-            first.t, first.x[0],
-        ))
+        out.append(
+            ObstacleSkill(
+                task0.base_name,
+                method_label(Method.dmp_base),
+                "fit_dmp",
+                task0.case,
+                None,
+                task0.base_n_blocks,
+                first.t,
+                first.x[0],
+            )
+        )
     heights = {t.case: t.n_blocks for t in plan.tasks}
     for r in grown:
         h = heights.get(r.case)

@@ -22,7 +22,7 @@ ALIGNED = "aligned.npz"
 TASKS = "tasks.json"
 
 
-class Kind(str, enum.Enum):
+class Kind(enum.StrEnum):
     """What an experiment fits and grows towards.
 
     self: per case, DMP/DMP+ on one demonstration and IDMP grown towards the same one (experiment 1).

@@ -20,7 +20,7 @@ from pipeline import artifacts
 ROLLOUTS = "rollouts.npz"
 
 
-class Method(str, enum.Enum):
+class Method(enum.StrEnum):
     """The trajectory methods, in the order the score table lists them."""
 
     dmp = "dmp"  # DMP (1)-(5) fitted to the target (experiment 1: the base DMP itself)
@@ -30,7 +30,9 @@ class Method(str, enum.Enum):
     idmp = "idmp"  # the base DMP grown towards the target, Algorithm 1
 
 
-def method_label(method: Method | str, placement: str = "time", solver: str = "local", *, show_placement: bool = False) -> str:
+def method_label(
+    method: Method | str, placement: str = "time", solver: str = "local", *, show_placement: bool = False
+) -> str:
     """The method's name in ``scores.csv``: ``dmp``, ``dmp_plus_global``, ``idmp_random``, ...
 
     The DMP+ solver is named unless it is the DMP+ paper's ``local`` one; the placement only when

@@ -29,15 +29,25 @@ TIMINGS = "timings.json"
 NETWORK = "networks/incremental_nn.npz"
 FLAGS = ("completed", "diverged", "violated", "collisions", "has_obstacle")
 RUN_ARRAYS = (
-    "t", "x_plan", "x_cmd", "x_exec", "q_d", "q", "e", "lower", "upper", "tau", "contact_force", "clearance",
+    "t",
+    "x_plan",
+    "x_cmd",
+    "x_exec",
+    "q_d",
+    "q",
+    "e",
+    "lower",
+    "upper",
+    "tau",
+    "contact_force",
+    "clearance",
 )
 
 #: The controllers that execute the skills: the library's, plus ``incremental_nn_scratch``, the
 #: incremental controller started from an empty network every time (what weight reuse is compared with).
-Controller = enum.Enum(  # type: ignore[misc]
+Controller = enum.StrEnum(  # type: ignore[misc]
     "Controller",
     {**{k.name: k.value for k in ControllerKind}, "incremental_nn_scratch": "incremental_nn_scratch"},
-    type=str,
     module=__name__,
 )
 Controller.__doc__ = "A controller of the ``simulate`` stage (``controller.methods``)."
@@ -49,7 +59,9 @@ PAPER_CONTROLLER = Controller.incremental_nn
 def library_kind(controller: Any) -> ControllerKind:
     """The library controller a pipeline controller runs (scratch is the incremental one)."""
     c = Controller(controller)
-    return ControllerKind.incremental_nn if c is Controller.incremental_nn_scratch else ControllerKind(c.value)
+    return (
+        ControllerKind.incremental_nn if c is Controller.incremental_nn_scratch else ControllerKind(c.value)
+    )
 
 
 @dataclass

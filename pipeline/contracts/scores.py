@@ -48,7 +48,10 @@ def to_csv(rows: Sequence[Score]) -> str:
 
 def read(path: Path) -> list[Score]:
     with open(path, newline="", encoding="utf-8") as f:
-        return [Score(r["experiment"], r["case"], r["method"], r["metric"], float(r["value"])) for r in csv.DictReader(f)]
+        return [
+            Score(r["experiment"], r["case"], r["method"], r["metric"], float(r["value"]))
+            for r in csv.DictReader(f)
+        ]
 
 
 def flat_metrics(rows: Sequence[Score]) -> dict[str, float]:

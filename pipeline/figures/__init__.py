@@ -10,7 +10,8 @@ the path; :mod:`pipeline.report` gathers the arrays from the stage artifacts.
 ``interpolation``           experiment 2: the blend of two styles by (30) over alpha in [0, 1]
 ``drawing``                 experiment 2, Figure 5b: the learned letters as drawn by the simulated arm
 ``obstacle_growth``         experiment 3, Figure 8b: every increment from the 1-block to the 2-/3-block skills
-``obstacle_targets``        experiment 3, Figures 8c/8d: the skills generalised to the nine targets (top, side)
+``obstacle_targets``        experiment 3, Figures 8c/8d: the skills generalised to the nine targets
+                            (top, side)
 ``growth``                  every experiment: Algorithm 1's error e per increment
 ==========================  ============================================================================
 """

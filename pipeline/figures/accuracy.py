@@ -14,7 +14,9 @@ from pipeline.figures.common import DEMO, LEARNED, MM, save
 Panel = tuple[str, np.ndarray, float]
 
 
-def figure(demos: Mapping[int, np.ndarray], panels: Mapping[int, Sequence[Panel]], path: Path, title: str = "") -> Path:
+def figure(
+    demos: Mapping[int, np.ndarray], panels: Mapping[int, Sequence[Panel]], path: Path, title: str = ""
+) -> Path:
     """Rows: kernel counts (``demos`` and ``panels`` keyed by n); columns: the methods of that row.
 
     Each panel draws the demonstration (blue) and the method's rollout (red) in the x-y plane, in mm,

@@ -27,7 +27,14 @@ def figure(mse: Mapping[int, Mapping[str, Sequence[float]]], path: Path, title: 
         ax.set_yscale("log")
         ax.set_xticks(range(1, len(methods) + 1), methods, rotation=60, ha="right", fontsize=7)
         for k, d in enumerate(data, start=1):
-            ax.annotate(f"{np.median(d):.2g}", (k, np.median(d)), textcoords="offset points", xytext=(0, 4), ha="center", fontsize=6)
+            ax.annotate(
+                f"{np.median(d):.2g}",
+                (k, np.median(d)),
+                textcoords="offset points",
+                xytext=(0, 4),
+                ha="center",
+                fontsize=6,
+            )
         ax.set_title(f"n = {n} kernels ({len(data[0])} shapes)", fontsize=8)
         ax.set_ylabel("MSE (mm²)", fontsize=7)
         ax.tick_params(axis="y", labelsize=6)

@@ -45,8 +45,13 @@ def _side(x: np.ndarray, along: np.ndarray | None = None) -> np.ndarray:
     return np.stack([r, x[..., 2]], axis=-1) * MM
 
 
-def figure(poses: Sequence[tuple[str, Points]], masses: Mapping[str, float], paths: Mapping[str, np.ndarray],
-           path: Path, title: str = "") -> Path:
+def figure(
+    poses: Sequence[tuple[str, Points]],
+    masses: Mapping[str, float],
+    paths: Mapping[str, np.ndarray],
+    path: Path,
+    title: str = "",
+) -> Path:
     """One panel per ``(label, points)`` pose; ``masses[link]`` (kg) label the centres of mass;
     ``paths[name]`` (T, 3) are pen paths in the world frame, drawn in every panel."""
     fig, axes = plt.subplots(1, len(poses), figsize=(5.2 * len(poses), 3.9), squeeze=False)
@@ -69,7 +74,9 @@ def figure(poses: Sequence[tuple[str, Points]], masses: Mapping[str, float], pat
             s = _side(x)
             ax.plot(s[:, 0], s[:, 1], color=colour, lw=1, label=name)
         ax.set_title(label, fontsize=9)
-        ax.set_xlabel("horizontal, in the arm's plane (mm; pen paths: distance from the waist axis)", fontsize=7)
+        ax.set_xlabel(
+            "horizontal, in the arm's plane (mm; pen paths: distance from the waist axis)", fontsize=7
+        )
         ax.set_ylabel("height above the table (mm)", fontsize=8)
         ax.set_aspect("equal", adjustable="datalim")
         ax.tick_params(labelsize=7)
@@ -83,17 +90,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Draw ``phantom.urdf`` at a writing pose and over the obstacle into ``argv[0]``."""
     out = Path((argv or sys.argv[1:] or ["docs/figures/arm.png"])[0])
     geom, placement = ArmGeometry.from_urdf(), Placement()
-    masses = {link.get("name"): float(link.find("inertial/mass").get("value"))
-              for link in ET.parse(URDF_PATH).getroot().iter("link")
-              if link.get("name") in ("upper_arm", "forearm", "crank", "link_c")}
+    masses = {
+        link.get("name"): float(link.find("inertial/mass").get("value"))
+        for link in ET.parse(URDF_PATH).getroot().iter("link")
+        if link.get("name") in ("upper_arm", "forearm", "crank", "link_c")
+    }
     letter = placement.to_world(letter_like(2.0)[1])
     over = placement.to_world(obstacle_like(3)[1])
     client = p.connect(p.DIRECT)
     try:
         arm = Arm(client)
         top = int(np.argmax(over[:, 2]))
-        poses = [("writing: start of a letter", arm.link_points(inverse(letter[0], geom))),
-                 ("over the 3-block obstacle", arm.link_points(inverse(over[top], geom)))]
+        poses = [
+            ("writing: start of a letter", arm.link_points(inverse(letter[0], geom))),
+            ("over the 3-block obstacle", arm.link_points(inverse(over[top], geom))),
+        ]
     finally:
         p.disconnect(client)
     figure(poses, masses, {"letter (pen path)": letter, "over the obstacle": over}, out)

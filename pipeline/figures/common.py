@@ -30,9 +30,26 @@ def save(fig: Figure, path: Path, dpi: int = 110) -> Path:
     return out
 
 
-def draw_boxes(ax, boxes: Sequence[Box], axes: tuple[int, int], color: str = "0.6", alpha: float = 0.5, label: str | None = None) -> None:
+def draw_boxes(
+    ax,
+    boxes: Sequence[Box],
+    axes: tuple[int, int],
+    color: str = "0.6",
+    alpha: float = 0.5,
+    label: str | None = None,
+) -> None:
     """The boxes projected on the plane of coordinates ``axes`` (0 x, 1 y, 2 z), in millimetres."""
     i, j = axes
     for k, b in enumerate(boxes):
-        ax.add_patch(Rectangle((b.lo[i] * MM, b.lo[j] * MM), (b.hi[i] - b.lo[i]) * MM, (b.hi[j] - b.lo[j]) * MM,
-                               facecolor=color, edgecolor="0.3", alpha=alpha, lw=0.6, label=label if k == 0 else None))
+        ax.add_patch(
+            Rectangle(
+                (b.lo[i] * MM, b.lo[j] * MM),
+                (b.hi[i] - b.lo[i]) * MM,
+                (b.hi[j] - b.lo[j]) * MM,
+                facecolor=color,
+                edgecolor="0.3",
+                alpha=alpha,
+                lw=0.6,
+                label=label if k == 0 else None,
+            )
+        )

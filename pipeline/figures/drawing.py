@@ -1,4 +1,5 @@
-"""Experiment 2, the paper's Figure 5b: the learned letters drawn by the simulated arm on the writing plane."""
+"""Experiment 2, the paper's Figure 5b: the learned letters drawn by the simulated arm on the writing
+plane."""
 
 from __future__ import annotations
 
@@ -11,7 +12,9 @@ import numpy as np
 from pipeline.figures.common import LEARNED, MM, save
 
 
-def figure(plans: Mapping[str, np.ndarray], executed: Mapping[str, np.ndarray], path: Path, note: str = "") -> Path:
+def figure(
+    plans: Mapping[str, np.ndarray], executed: Mapping[str, np.ndarray], path: Path, note: str = ""
+) -> Path:
     """``plans[s]`` (T, 3): the skill's planned pen path; ``executed[s]`` (T', 3): the pen path the
     simulated arm drew (absent styles are drawn as plan only).  x-y of the plane, millimetres."""
     names = list(plans)

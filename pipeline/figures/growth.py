@@ -20,7 +20,13 @@ def figure(errors: Mapping[str, np.ndarray], path: Path, title: str = "") -> Pat
     many = len(errors) > MAX_LABELLED
     for name, e in errors.items():
         e = np.asarray(e, float)
-        ax.plot(np.arange(len(e)), e, lw=0.7 if many else 1.2, alpha=0.5 if many else 1.0, label=None if many else name)
+        ax.plot(
+            np.arange(len(e)),
+            e,
+            lw=0.7 if many else 1.2,
+            alpha=0.5 if many else 1.0,
+            label=None if many else name,
+        )
     ax.set_yscale("log")
     ax.set_xlabel("increment m", fontsize=8)
     ax.set_ylabel("e = Σ|x − x^N| (m)", fontsize=8)

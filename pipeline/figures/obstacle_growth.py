@@ -1,4 +1,5 @@
-"""Experiment 3, the paper's Figure 8 (a, b): the 1-block skill, and every increment to the 2- and 3-block skills.
+"""Experiment 3, the paper's Figure 8 (a, b): the 1-block skill, and every increment to the 2- and
+3-block skills.
 
 Side view (x-z) with the obstacle of every height drawn as boxes; transition states m = 1..M-1 are thin
 lines whose colour runs from the 1-block skill's red to the grown skill's colour.
@@ -19,7 +20,13 @@ from pipeline.obstacle_geometry import Box
 GROWN_COLOURS = ("darkgreen", "darkblue", "purple", "darkorange")
 
 
-def figure(demos: Sequence[np.ndarray], base: np.ndarray, histories: Mapping[str, np.ndarray], boxes: Mapping[int, Sequence[Box]], path: Path) -> Path:
+def figure(
+    demos: Sequence[np.ndarray],
+    base: np.ndarray,
+    histories: Mapping[str, np.ndarray],
+    boxes: Mapping[int, Sequence[Box]],
+    path: Path,
+) -> Path:
     """``demos``: the 1-block demonstrations (T, 3); ``base``: the DMP learned from them;
     ``histories[name]`` (M + 1, T, 3): every transition state towards skill ``name``;
     ``boxes[h]``: the obstacle ``h`` cubes high."""
@@ -32,7 +39,13 @@ def figure(demos: Sequence[np.ndarray], base: np.ndarray, histories: Mapping[str
         ax.set_aspect("equal", adjustable="datalim")
         ax.tick_params(labelsize=7)
     for k, d in enumerate(demos):
-        ax_a.plot(np.asarray(d)[:, 0] * MM, np.asarray(d)[:, 2] * MM, color="0.55", lw=0.8, label="demonstrations" if k == 0 else None)
+        ax_a.plot(
+            np.asarray(d)[:, 0] * MM,
+            np.asarray(d)[:, 2] * MM,
+            color="0.55",
+            lw=0.8,
+            label="demonstrations" if k == 0 else None,
+        )
     b = np.asarray(base) * MM
     for ax in (ax_a, ax_b):
         ax.plot(b[:, 0], b[:, 2], color=LEARNED, lw=2.0, label="DMP (1 block)")
@@ -41,7 +54,9 @@ def figure(demos: Sequence[np.ndarray], base: np.ndarray, histories: Mapping[str
         history = np.asarray(history) * MM
         M = len(history) - 1
         for m in range(1, M):
-            ax_b.plot(history[m][:, 0], history[m][:, 2], color=_blend(LEARNED, colour, m / M), lw=0.5, alpha=0.8)
+            ax_b.plot(
+                history[m][:, 0], history[m][:, 2], color=_blend(LEARNED, colour, m / M), lw=0.5, alpha=0.8
+            )
         ax_b.plot(history[M][:, 0], history[M][:, 2], color=colour, lw=2.0, label=f"IDMP {name} (M={M})")
     ax_a.set_ylabel("z (mm)", fontsize=8)
     ax_a.set_title("(a) 1-block demonstrations and the DMP", fontsize=9)

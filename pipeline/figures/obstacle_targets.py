@@ -16,8 +16,13 @@ from pipeline.figures.common import LEARNED, MM, draw_boxes, save
 from pipeline.obstacle_geometry import Box
 
 
-def figure(skills: Mapping[str, tuple[np.ndarray, np.ndarray, Sequence[Box]]], targets: np.ndarray, path: Path,
-           notes: Mapping[str, str] | None = None, executed: Mapping[str, Sequence[np.ndarray]] | None = None) -> Path:
+def figure(
+    skills: Mapping[str, tuple[np.ndarray, np.ndarray, Sequence[Box]]],
+    targets: np.ndarray,
+    path: Path,
+    notes: Mapping[str, str] | None = None,
+    executed: Mapping[str, Sequence[np.ndarray]] | None = None,
+) -> Path:
     """``skills[name] = (learned (T, 3), plans (9, T, 3), boxes)``; ``targets`` (9, 3); ``executed[name]``:
     the pen paths the simulated arm drove along the plans (black dotted), when the simulation ran."""
     names = list(skills)
@@ -31,8 +36,16 @@ def figure(skills: Mapping[str, tuple[np.ndarray, np.ndarray, Sequence[Box]]], t
                 ax.plot(p[:, i], p[:, j], color=LEARNED, lw=0.8, label="generalised (g)" if k == 0 else None)
             for k, x in enumerate((executed or {}).get(name, [])):
                 x = np.asarray(x) * MM
-                ax.plot(x[:, i], x[:, j], color="k", lw=0.6, ls=":", label="executed (sim)" if k == 0 else None)
-            ax.plot(np.asarray(learned)[:, i] * MM, np.asarray(learned)[:, j] * MM, color="tab:green", lw=2.0, label="learned skill")
+                ax.plot(
+                    x[:, i], x[:, j], color="k", lw=0.6, ls=":", label="executed (sim)" if k == 0 else None
+                )
+            ax.plot(
+                np.asarray(learned)[:, i] * MM,
+                np.asarray(learned)[:, j] * MM,
+                color="tab:green",
+                lw=2.0,
+                label="learned skill",
+            )
             ax.plot(g[:, i], g[:, j], "kx", ms=4, label="targets")
             ax.set_xlabel(f"{'xyz'[i]} (mm)", fontsize=8)
             ax.set_ylabel(f"{'xyz'[j]} (mm)", fontsize=8)

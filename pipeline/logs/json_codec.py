@@ -66,19 +66,29 @@ HAPTIC_SAMPLE_SCHEMA: dict[str, Any] = {
         "frame_id": {"type": "string"},
         "position": {
             "description": "Pen-tip position [x, y, z], metres.",
-            "type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3,
+            "type": "array",
+            "items": {"type": "number"},
+            "minItems": 3,
+            "maxItems": 3,
         },
         "velocity": {
             "description": "Optional device-estimated velocity, m/s (informational; align derives its own).",
-            "type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3,
+            "type": "array",
+            "items": {"type": "number"},
+            "minItems": 3,
+            "maxItems": 3,
         },
         "force": {
             "description": "Optional force [fx, fy, fz], newtons.",
-            "type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3,
+            "type": "array",
+            "items": {"type": "number"},
+            "minItems": 3,
+            "maxItems": 3,
         },
         "buttons": {
             "description": "Optional button states by name; read_log's button_field picks one.",
-            "type": "object", "additionalProperties": {"type": "boolean"},
+            "type": "object",
+            "additionalProperties": {"type": "boolean"},
         },
     },
 }
@@ -125,8 +135,10 @@ class JsonSamples:
 
 def _vec3(path: str, tm: TopicMessages, obj: dict, key: str, stamp: int) -> list[float]:
     v = obj.get(key)
-    if not isinstance(v, list) or len(v) != 3 or not all(
-        isinstance(a, (int, float)) and not isinstance(a, bool) for a in v
+    if (
+        not isinstance(v, list)
+        or len(v) != 3
+        or not all(isinstance(a, (int, float)) and not isinstance(a, bool) for a in v)
     ):
         raise DataError(
             f"{path}: topic {tm.topic}: field {key!r} at stamp {stamp * 1e-9:.9f} s is {v!r}; "

@@ -101,8 +101,16 @@ def read_log(
         force = _wrench_force(path, scan, topics.wrench, origin, t)
     joints, joint_names = _joint_positions(path, scan, topics.joints, origin, t)
     return HapticLog(
-        path=path, t=t, position=pose.position, force=force, joints=joints, joint_names=joint_names,
-        button_t=button_t, button_pressed=button_pressed, topics_found=found, time_origin_ns=origin,
+        path=path,
+        t=t,
+        position=pose.position,
+        force=force,
+        joints=joints,
+        joint_names=joint_names,
+        button_t=button_t,
+        button_pressed=button_pressed,
+        topics_found=found,
+        time_origin_ns=origin,
     )
 
 

@@ -110,7 +110,11 @@ def write_log(
                     f"{path}: the JSON sample schema has no joints; joints not written", stacklevel=2
                 )
             payloads = encode_samples(
-                stamps, position, log.force, state, frame_id=frame_id,
+                stamps,
+                position,
+                log.force,
+                state,
+                frame_id=frame_id,
                 button_field=button_field if topics.button else None,
             )
             out: list[_Out] = [(int(s), 0, cid, d) for s, d in zip(stamps, payloads)]
@@ -129,8 +133,12 @@ def _start(fh: IO[bytes], encoding: str, compression: str, chunk_size: int) -> M
     Python readers) needs them; chunk indexes and statistics are kept.
     """
     w = McapWriter(
-        fh, chunk_size=chunk_size, compression=_COMPRESSION[compression],
-        index_types=IndexType.ALL & ~IndexType.MESSAGE, enable_crcs=True, enable_data_crcs=True,
+        fh,
+        chunk_size=chunk_size,
+        compression=_COMPRESSION[compression],
+        index_types=IndexType.ALL & ~IndexType.MESSAGE,
+        enable_crcs=True,
+        enable_data_crcs=True,
     )
     w.start(profile="ros2" if encoding == "cdr" else "", library=_LIBRARY)
     return w
@@ -175,8 +183,10 @@ def _wrench_messages(
     zero = {"x": 0.0, "y": 0.0, "z": 0.0}
     out: list[_Out] = []
     for s, f in zip(stamps, np.asarray(force, float)):
-        msg = {"header": {"stamp": stamp_dict(s), "frame_id": frame_id},
-               "wrench": {"force": dict(zip("xyz", map(float, f))), "torque": zero}}
+        msg = {
+            "header": {"stamp": stamp_dict(s), "frame_id": frame_id},
+            "wrench": {"force": dict(zip("xyz", map(float, f))), "torque": zero},
+        }
         out.append((int(s), 2, wid, enc(msg)))
     return out
 
@@ -187,8 +197,13 @@ def _joint_messages(
     """JointState messages of the joint samples (positions only; velocity and effort empty)."""
     out: list[_Out] = []
     for s, q in zip(stamps, np.asarray(joints, float)):
-        msg = {"header": {"stamp": stamp_dict(s), "frame_id": ""}, "name": list(names),
-               "position": q.tolist(), "velocity": [], "effort": []}
+        msg = {
+            "header": {"stamp": stamp_dict(s), "frame_id": ""},
+            "name": list(names),
+            "position": q.tolist(),
+            "velocity": [],
+            "effort": [],
+        }
         out.append((int(s), 3, jid, enc(msg)))
     return out
 

@@ -75,7 +75,9 @@ def label_of(cols: Sequence[Column], method: Method, solver: str = "local") -> s
 def ordering(v: Mapping[str, float], cols: Sequence[Column], solver: str = "local") -> str:
     """Whether IDMP < DMP+ < DMP holds for one set of MSEs (DMP+ solved by ``solver``), in words."""
     labels = [
-        label_of(cols, Method.idmp), label_of(cols, Method.dmp_plus, solver), label_of(cols, Method.dmp),
+        label_of(cols, Method.idmp),
+        label_of(cols, Method.dmp_plus, solver),
+        label_of(cols, Method.dmp),
     ]
     if any(lab is None or lab not in v for lab in labels):
         return MISSING
@@ -102,8 +104,9 @@ def _median(values: Sequence[float]) -> float:
     return float(np.median(values)) if values else float("nan")
 
 
-def section(plan: Plan, records: Sequence[Rollout], scores: Sequence[Score], out: Path,
-            default_kernels: int) -> Section:
+def section(
+    plan: Plan, records: Sequence[Rollout], scores: Sequence[Score], out: Path, default_kernels: int
+) -> Section:
     """The experiment-1 section and its figures (written into ``out``).
 
     Parameters
@@ -151,10 +154,15 @@ def section(plan: Plan, records: Sequence[Rollout], scores: Sequence[Score], out
                 shapes = [mse[c] for c in (case_of(s, n) for s in others) if c in mse]
                 med = {col.label: _median([v[col.label] for v in shapes if col.label in v]) for col in cols}
                 rows.append([str(n), f"median of {len(others)}", *[med[col.label] for col in cols]])
-                ordering_rows.append([name, str(n), f"median of {len(others)}",
-                                      *_per_shape(med, shapes, cols)])
-        parts += ["", f"### Kernels placed {name}", "",
-                  md_table(["n kernels", "what", *[col.label for col in cols]], rows)]
+                ordering_rows.append(
+                    [name, str(n), f"median of {len(others)}", *_per_shape(med, shapes, cols)]
+                )
+        parts += [
+            "",
+            f"### Kernels placed {name}",
+            "",
+            md_table(["n kernels", "what", *[col.label for col in cols]], rows),
+        ]
         fig3 = _figure3(focus, {n: case_of(focus, n) for n in counts}, group, cols, mse, placement, out)
         if fig3 is not None:
             figures.append(fig3)
@@ -170,17 +178,30 @@ def section(plan: Plan, records: Sequence[Rollout], scores: Sequence[Score], out
         figures.append(accuracy_summary.figure(dist, out / "accuracy_mse_distribution.png", title=title))
         parts += ["", "![MSE distribution](accuracy_mse_distribution.png)"]
     parts += [
-        "", "### The paper's ordering", "",
+        "",
+        "### The paper's ordering",
+        "",
         "The paper reports IDMP < DMP+ < DMP in MSE; checked with DMP+ as the DMP+ paper fits it (local), "
-        "with DMP+ fitted by global least squares, and IDMP against the DMP with as many parameters:", "",
-        md_table(["placement", "n", "on", "IDMP < DMP+ (local) < DMP", "IDMP < DMP+ (global) < DMP",
-                  "IDMP vs DMP(2n+M)"], ordering_rows),
+        "with DMP+ fitted by global least squares, and IDMP against the DMP with as many parameters:",
+        "",
+        md_table(
+            [
+                "placement",
+                "n",
+                "on",
+                "IDMP < DMP+ (local) < DMP",
+                "IDMP < DMP+ (global) < DMP",
+                "IDMP vs DMP(2n+M)",
+            ],
+            ordering_rows,
+        ),
     ]
     return Section("\n".join(parts), figures)
 
 
-def _per_shape(med: Mapping[str, float], shapes: Sequence[Mapping[str, float]],
-               cols: Sequence[Column]) -> list[str]:
+def _per_shape(
+    med: Mapping[str, float], shapes: Sequence[Mapping[str, float]], cols: Sequence[Column]
+) -> list[str]:
     """The ordering cells of the median row: the verdict on the medians, and on how many shapes it holds."""
 
     def count(verdict: Callable[[Mapping[str, float]], str]) -> str:
@@ -196,8 +217,15 @@ def _per_shape(med: Mapping[str, float], shapes: Sequence[Mapping[str, float]],
     ]
 
 
-def _figure3(focus: str, cases: Mapping[int, str | None], group: Sequence[Rollout], cols: Sequence[Column],
-             mse: Mapping[str, Mapping[str, float]], placement: str, out: Path) -> Path | None:
+def _figure3(
+    focus: str,
+    cases: Mapping[int, str | None],
+    group: Sequence[Rollout],
+    cols: Sequence[Column],
+    mse: Mapping[str, Mapping[str, float]],
+    placement: str,
+    out: Path,
+) -> Path | None:
     """Figure 3 of one placement: the focus case (``cases``: its case per kernel count), one row per
     kernel count, a panel per method; None when the focus case has no rollouts."""
     demos, panels = {}, {}
@@ -206,8 +234,11 @@ def _figure3(focus: str, cases: Mapping[int, str | None], group: Sequence[Rollou
         if not recs:
             continue
         demos[n] = next(iter(recs.values())).target
-        panels[n] = [(col.label, recs[col.label].y, mse.get(c, {}).get(col.label, float("nan")))
-                     for col in cols if col.label in recs]
+        panels[n] = [
+            (col.label, recs[col.label].y, mse.get(c, {}).get(col.label, float("nan")))
+            for col in cols
+            if col.label in recs
+        ]
     if not panels:
         return None
     title = f"'{focus}': demonstration (blue) vs each method (red), kernels {placement_name(placement)}"

@@ -27,11 +27,11 @@ from omegaconf import DictConfig, OmegaConf
 
 from pipeline import artifacts
 from pipeline.contracts import blends, models, rollouts, scores
-from pipeline.contracts.obstacle import obstacle_skills
 from pipeline.contracts import plan as plan_contract
+from pipeline.contracts.obstacle import obstacle_skills
 from pipeline.contracts.plan import Kind, Plan
 from pipeline.contracts.report import REPORT
-from pipeline.contracts.rollouts import Method, Rollout, placement_suffix
+from pipeline.contracts.rollouts import Rollout, placement_suffix
 from pipeline.contracts.runs import RunEntry
 from pipeline.contracts.scores import Score
 from pipeline.figures import growth
@@ -50,14 +50,17 @@ def header(cfg: DictConfig, plan: Plan, rows: Sequence[Score], run_dir: Path) ->
     """Which experiment, how to run it again, on which code, on which cases, with which methods."""
     cases = [t.case for t in plan.tasks]
     more = " ..." if len(cases) > MAX_DETAILED_CASES else ""
-    return "\n".join([
-        f"# Report: experiment `{cfg.exp.name}` ({plan.kind.value})", "",
-        f"- command: `{command_line(overrides_of(run_dir))}`",
-        f"- code: git `{git_commit()}`",
-        f"- run directory: `{run_dir.name}`; {len(cases)} case(s): "
-        f"{', '.join(cases[:MAX_DETAILED_CASES])}{more}",
-        f"- methods: {', '.join(dict.fromkeys(s.method for s in rows))}",
-    ])
+    return "\n".join(
+        [
+            f"# Report: experiment `{cfg.exp.name}` ({plan.kind.value})",
+            "",
+            f"- command: `{command_line(overrides_of(run_dir))}`",
+            f"- code: git `{git_commit()}`",
+            f"- run directory: `{run_dir.name}`; {len(cases)} case(s): "
+            f"{', '.join(cases[:MAX_DETAILED_CASES])}{more}",
+            f"- methods: {', '.join(dict.fromkeys(s.method for s in rows))}",
+        ]
+    )
 
 
 def growth_errors(grown: Sequence[Rollout], show_placement: bool) -> dict[str, np.ndarray]:
@@ -90,10 +93,16 @@ def growth_table(errors: Mapping[str, np.ndarray]) -> str:
         M = min(len(e) for e in stack) - 1
         ms = [m for m in (0, 1, 5, M) if m <= M]
         ratios = [ratio(e) for e in stack if not np.isnan(ratio(e))]
-        rows = [["median", *[float(np.median([e[m] for e in stack])) for m in ms],
-                 float(np.median(ratios)) if ratios else float("nan")]]
-        return (f"Algorithm 1's e = Σ|x − x^N| (m), median over {len(stack)} skills:\n\n"
-                + md_table(["", *[f"m={m}" for m in ms], "e(1)/e(0)"], rows))
+        rows = [
+            [
+                "median",
+                *[float(np.median([e[m] for e in stack])) for m in ms],
+                float(np.median(ratios)) if ratios else float("nan"),
+            ]
+        ]
+        return f"Algorithm 1's e = Σ|x − x^N| (m), median over {len(stack)} skills:\n\n" + md_table(
+            ["", *[f"m={m}" for m in ms], "e(1)/e(0)"], rows
+        )
     marks = lambda e: [m for m in (0, 1, 5, len(e) - 1) if m < len(e)]  # noqa: E731
     ms = marks(next(iter(errors.values())))
     rows = [[name, *[float(e[m]) for m in marks(e)][: len(ms)], ratio(e)] for name, e in errors.items()]
@@ -119,21 +128,35 @@ def scores_table(rows: Sequence[Score], entries: Sequence[RunEntry]) -> str:
     methods = list(dict.fromkeys(s.method for s in traj))
     metrics = DETAILED_METRICS if len(cases) <= MAX_DETAILED_CASES else ("mse_mm2",)
     value = {(s.case, s.metric, s.method): s.value for s in traj}
-    table = [[c, m, *[value.get((c, m, meth), float("nan")) for meth in methods]]
-             for c in cases for m in metrics if any((c, m, x) in value for x in methods)]
+    table = [
+        [c, m, *[value.get((c, m, meth), float("nan")) for meth in methods]]
+        for c in cases
+        for m in metrics
+        if any((c, m, x) in value for x in methods)
+    ]
     return md_table(["case", "metric", *methods], table)
 
 
 def config_section(cfg: DictConfig) -> str:
     """The composed configuration (without Hydra's own section), folded: it reproduces the run."""
     config_yaml = OmegaConf.to_yaml(OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"]))
-    return ("## Configuration\n\n<details><summary>composed config</summary>\n\n```yaml\n" + config_yaml
-            + "```\n\n</details>")
+    return (
+        "## Configuration\n\n<details><summary>composed config</summary>\n\n```yaml\n"
+        + config_yaml
+        + "```\n\n</details>"
+    )
 
 
-def experiment_section(cfg: DictConfig, plan: Plan, inputs: Mapping[str, Path], fitted: Sequence[Rollout],
-                       grown: Sequence[Rollout], rows: Sequence[Score], entries: Sequence[RunEntry],
-                       out: Path) -> Section:
+def experiment_section(
+    cfg: DictConfig,
+    plan: Plan,
+    inputs: Mapping[str, Path],
+    fitted: Sequence[Rollout],
+    grown: Sequence[Rollout],
+    rows: Sequence[Score],
+    entries: Sequence[RunEntry],
+    out: Path,
+) -> Section:
     """The section of the plan's kind, its records loaded from the stage directories."""
     if plan.kind is Kind.self:
         return accuracy.section(plan, [*fitted, *grown], rows, out, int(cfg.dmp.n_kernels))

@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.contracts.plan import AlignedDemo, Plan
 from pipeline.contracts.claims import PLAN_METRICS
 from pipeline.contracts.obstacle import ObstacleSkill
+from pipeline.contracts.plan import AlignedDemo, Plan
 from pipeline.contracts.rollouts import Method, Rollout
 from pipeline.contracts.runs import PAPER_CONTROLLER
 from pipeline.contracts.scores import Score, pivot
@@ -31,7 +31,11 @@ from pipeline.report.markdown import Section, md_table
 from pipeline.report.simulation import Executed
 
 PLAN_HEADER = (
-    "skill", "method", "blocks", "plan min clearance (mm)", f"plans in collision (of {OBSTACLE.n_targets})",
+    "skill",
+    "method",
+    "blocks",
+    "plan min clearance (mm)",
+    f"plans in collision (of {OBSTACLE.n_targets})",
     "plan max goal error (mm)",
 )
 
@@ -40,21 +44,40 @@ def plan_rows(skills: Sequence[ObstacleSkill], scores: Sequence[Score]) -> list[
     """One row per checked skill: skill, method, blocks and its worst plan check, in mm."""
     checks = {m: pivot(scores, m) for m in PLAN_METRICS}
     value = lambda m, s: checks[m].get(s.name, {}).get(s.method, float("nan"))  # noqa: E731
-    return [[s.name, s.method, str(s.n_blocks), value("plan_min_clearance_m", s) * 1e3,
-             value("plan_collisions", s), value("plan_goal_error_m", s) * 1e3] for s in skills]
+    return [
+        [
+            s.name,
+            s.method,
+            str(s.n_blocks),
+            value("plan_min_clearance_m", s) * 1e3,
+            value("plan_collisions", s),
+            value("plan_goal_error_m", s) * 1e3,
+        ]
+        for s in skills
+    ]
 
 
 def _note(clearance_mm: float, collisions: float) -> str:
     """The plan check in a figure title (or that ``scores.csv`` lacks it)."""
     if np.isnan(clearance_mm) or np.isnan(collisions):
         return "plan: not checked"
-    return (f"plan: min clearance {clearance_mm:.2f} mm, {int(collisions)} of {OBSTACLE.n_targets} plans "
-            "enter a box")
+    return (
+        f"plan: min clearance {clearance_mm:.2f} mm, {int(collisions)} of {OBSTACLE.n_targets} plans "
+        "enter a box"
+    )
 
 
-def section(plan: Plan, aligned: Mapping[str, AlignedDemo], grown: Sequence[Rollout], scores: Sequence[Score],
-            skills: Sequence[ObstacleSkill], base: Any, models: Mapping[str, Any], executed: Sequence[Executed],
-            out: Path) -> Section:
+def section(
+    plan: Plan,
+    aligned: Mapping[str, AlignedDemo],
+    grown: Sequence[Rollout],
+    scores: Sequence[Score],
+    skills: Sequence[ObstacleSkill],
+    base: Any,
+    models: Mapping[str, Any],
+    executed: Sequence[Executed],
+    out: Path,
+) -> Section:
     """The experiment-3 section and its figures (written into ``out``).
 
     Parameters
@@ -84,7 +107,8 @@ def section(plan: Plan, aligned: Mapping[str, AlignedDemo], grown: Sequence[Roll
     parts += [
         "Each skill is generalised to the nine targets by changing g (start: its demonstration's start).  "
         "The *plan* is the kinematic rollout, checked against the obstacle's boxes of that height (pen tip "
-        "as a point; clearance < 0 means the plan enters a box):", "",
+        "as a point; clearance < 0 means the plan enters a box):",
+        "",
         md_table(PLAN_HEADER, table),
     ]
     figures = []
@@ -95,8 +119,11 @@ def section(plan: Plan, aligned: Mapping[str, AlignedDemo], grown: Sequence[Roll
     boxes = {h: OBSTACLE.boxes(h) for h in sorted({h for h in shown if h is not None})}
     figures.append(obstacle_growth.figure(demos, base_path, histories, boxes, out / "fig8ab_growth.png"))
     parts += ["", "![Figure 8 a, b](fig8ab_growth.png)"]
-    parts += ["", "The first increment already makes almost all of the change (see *Growth*: e(1)/e(0)), so "
-              "the thin lines of m = 1..M-1 lie close to the final skill."]
+    parts += [
+        "",
+        "The first increment already makes almost all of the change (see *Growth*: e(1)/e(0)), so "
+        "the thin lines of m = 1..M-1 lie close to the final skill.",
+    ]
 
     paper = PAPER_CONTROLLER.value
     notes = {row[0]: _note(row[3], row[4]) for row in table}
@@ -111,10 +138,20 @@ def section(plan: Plan, aligned: Mapping[str, AlignedDemo], grown: Sequence[Roll
         mine.sort(key=lambda run: -1 if run[0].target_index is None else run[0].target_index)
         drawn[r.case] = [x for _, x in mine]
     if drawn_skills:
-        figures.append(obstacle_targets.figure(drawn_skills, OBSTACLE.targets(), out / "fig8cd_targets.png",
-                                               notes=notes, executed=drawn))
-        what = (f"; black dotted: executed under `{paper}` in simulation" if any(drawn.values())
-                else "; not simulated")
-        parts += ["", f"Figures 8c/8d: green the learned skill, red the nine generalised plans{what}.", "",
-                  "![Figure 8 c, d](fig8cd_targets.png)"]
+        figures.append(
+            obstacle_targets.figure(
+                drawn_skills, OBSTACLE.targets(), out / "fig8cd_targets.png", notes=notes, executed=drawn
+            )
+        )
+        what = (
+            f"; black dotted: executed under `{paper}` in simulation"
+            if any(drawn.values())
+            else "; not simulated"
+        )
+        parts += [
+            "",
+            f"Figures 8c/8d: green the learned skill, red the nine generalised plans{what}.",
+            "",
+            "![Figure 8 c, d](fig8cd_targets.png)",
+        ]
     return Section("\n".join(parts), figures)

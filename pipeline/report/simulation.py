@@ -38,8 +38,9 @@ def load_entries(sim_dir: Path | None) -> list[RunEntry]:
     return runs.load_summary(sim_dir)[1]
 
 
-def load_executed(sim_dir: Path, entries: Sequence[RunEntry],
-                  controller: str = PAPER_CONTROLLER.value) -> list[Executed]:
+def load_executed(
+    sim_dir: Path, entries: Sequence[RunEntry], controller: str = PAPER_CONTROLLER.value
+) -> list[Executed]:
     """The executed pen paths of one controller's runs (the figures draw them over the plans)."""
     chosen = [e for e in entries if e.controller == controller]
     return [(e, runs.load_run(sim_dir / e.file)["x_exec"]) for e in chosen]
@@ -60,10 +61,13 @@ def section(kind: Kind, scores: Sequence[Score], entries: Sequence[RunEntry]) ->
     rows_of_runs = sim_rows(scores, entries)
     parts = ["## Simulation (stage `simulate`)", ""]
     if not rows_of_runs:
-        return "\n".join(parts + [
-            "No simulation rows in `scores.csv`: the `simulate` stage did not run or executed nothing for "
-            "this experiment."
-        ])
+        return "\n".join(
+            parts
+            + [
+                "No simulation rows in `scores.csv`: the `simulate` stage did not run or executed "
+                "nothing for this experiment."
+            ]
+        )
     controllers = [c.value for c in Controller if any(s.method == c.value for s in rows_of_runs)]
     metrics = [m for m in SIM_METRICS if any(s.metric == m for s in rows_of_runs)]
     cases = list(dict.fromkeys(s.case for s in rows_of_runs))
@@ -76,7 +80,8 @@ def section(kind: Kind, scores: Sequence[Score], entries: Sequence[RunEntry]) ->
                 rows.append([c, m, float(np.median(vals)), worst, len(vals)])
     parts += [
         f"{len(cases)} executed trajectories per controller; the worst case is the maximum (minimum for "
-        "clearance, completed).", "",
+        "clearance, completed).",
+        "",
         md_table(["controller", "metric", "median", "worst", "runs"], rows),
     ]
     if kind is Kind.transfer:

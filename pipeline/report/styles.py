@@ -17,7 +17,6 @@ from pipeline.contracts import blends
 from pipeline.contracts.blends import Blend
 from pipeline.contracts.claims import MAX_INTERP_STEP_RATIO, MAX_MSE_RATIO_PCT
 from pipeline.contracts.plan import Plan
-from pipeline.contracts import blends
 from pipeline.contracts.rollouts import Method, Rollout
 from pipeline.contracts.runs import PAPER_CONTROLLER
 from pipeline.contracts.scores import Score, pivot
@@ -34,8 +33,15 @@ def _within(value: float, limit: float) -> bool | None:
     return None if np.isnan(value) else bool(value <= limit)
 
 
-def section(plan: Plan, base_demo: np.ndarray, grown: Sequence[Rollout], blend_list: Sequence[Blend],
-            scores: Sequence[Score], executed: Sequence[Executed], out: Path) -> Section:
+def section(
+    plan: Plan,
+    base_demo: np.ndarray,
+    grown: Sequence[Rollout],
+    blend_list: Sequence[Blend],
+    scores: Sequence[Score],
+    executed: Sequence[Executed],
+    out: Path,
+) -> Section:
     """The experiment-2 section and its figures (written into ``out``).
 
     Parameters
@@ -71,16 +77,34 @@ def section(plan: Plan, base_demo: np.ndarray, grown: Sequence[Rollout], blend_l
     for r in styles_grown:
         mse_g, pct = _get(mse, r.case, r.label), _get(ratio, r.case, r.label)
         mse_a = mse_g * 100.0 / pct if pct else float("nan")
-        table.append([r.case, mse_a, mse_g, pct, _get(ratio_base, r.case, r.label),
-                      yes_no(_within(pct, MAX_MSE_RATIO_PCT))])
+        table.append(
+            [
+                r.case,
+                mse_a,
+                mse_g,
+                pct,
+                _get(ratio_base, r.case, r.label),
+                yes_no(_within(pct, MAX_MSE_RATIO_PCT)),
+            ]
+        )
     step_table = [[k, v, yes_no(_within(v, MAX_INTERP_STEP_RATIO))] for k, v in steps.items()]
     parts = [f"## Experiment 2: multi-style skills from '{base_name}' ({M} increments, common features)", ""]
     parts += [
         f"`mse_ratio_pct` = 100 · MSE(grown style, target) / MSE('{base_name}', target) (mean squared "
         f"Euclidean error, sample by sample); `mse_ratio_base_pct` uses the m = 0 state (the DMP of "
-        f"'{base_name}' generalised to the target) instead.  Goal: ≤ {MAX_MSE_RATIO_PCT:g} %.", "",
-        md_table(["style", f"MSE('{base_name}', target) mm²", "MSE(IDMP, target) mm²", "mse_ratio_pct",
-                  "mse_ratio_base_pct", f"≤ {MAX_MSE_RATIO_PCT:g} %"], table),
+        f"'{base_name}' generalised to the target) instead.  Goal: ≤ {MAX_MSE_RATIO_PCT:g} %.",
+        "",
+        md_table(
+            [
+                "style",
+                f"MSE('{base_name}', target) mm²",
+                "MSE(IDMP, target) mm²",
+                "mse_ratio_pct",
+                "mse_ratio_base_pct",
+                f"≤ {MAX_MSE_RATIO_PCT:g} %",
+            ],
+            table,
+        ),
         "",
         "`max_interp_step_ratio`: blends by (30) at alpha = 0, 0.1, ..., 1; the largest point-wise jump "
         "between neighbouring alphas over (the jump between the end styles) / (number of steps).  "
@@ -94,19 +118,35 @@ def section(plan: Plan, base_demo: np.ndarray, grown: Sequence[Rollout], blend_l
     histories = {r.case: r.history for r in styles_grown if r.history is not None}
     shown = {r.case: ratio[r.case][r.label] for r in styles_grown if r.label in ratio.get(r.case, {})}
     percent = {case: f"{v:.3g} %" for case, v in shown.items()}
-    figures.append(styles.figure(base_path, targets, histories, out / "fig6_styles.png", every=5,
-                                 labels=percent, base_name=base_name))
+    figures.append(
+        styles.figure(
+            base_path,
+            targets,
+            histories,
+            out / "fig6_styles.png",
+            every=5,
+            labels=percent,
+            base_name=base_name,
+        )
+    )
     parts += ["", "![Figure 6](fig6_styles.png)"]
     pairs = {k: [(float(b.alpha), b.y) for b in bs] for k, bs in blends.by_pair(blend_list).items()}
     if pairs:
-        labels = {k: f"max step ratio {steps[blends.pair_case(*k)]:.3g}" for k in pairs if blends.pair_case(*k) in steps}
+        labels = {
+            k: f"max step ratio {steps[blends.pair_case(*k)]:.3g}"
+            for k in pairs
+            if blends.pair_case(*k) in steps
+        }
         figures.append(interpolation.figure(pairs, out / "interpolation.png", labels=labels))
         parts += ["", "![Interpolation](interpolation.png)"]
     # Figure 5b: the letters as the simulated arm drew them (the paper's controller, when it ran).
     paper = PAPER_CONTROLLER.value
     drawn = {e.case: x for e, x in executed if e.controller == paper}
-    note = (f"plan (grey) and the pen path under {paper} (red) on the writing plane, mm" if drawn
-            else "plans only: the simulate stage has no runs for these styles")
+    note = (
+        f"plan (grey) and the pen path under {paper} (red) on the writing plane, mm"
+        if drawn
+        else "plans only: the simulate stage has no runs for these styles"
+    )
     plans = {r.case: r.y for r in styles_grown}
     figures.append(drawing.figure(plans, drawn, out / "fig5b_drawing.png", note=note))
     parts += ["", "![Figure 5b](fig5b_drawing.png)"]

@@ -77,7 +77,14 @@ class Arm:
         for passive, leader, multiplier in self.structure.mimics:
             # the gear row holds q_passive - multiplier q_leader at zero (velocity level, drift by erp)
             cid = p.createConstraint(
-                self.body, leader, self.body, passive, p.JOINT_GEAR, [0, 1, 0], [0, 0, 0], [0, 0, 0],
+                self.body,
+                leader,
+                self.body,
+                passive,
+                p.JOINT_GEAR,
+                [0, 1, 0],
+                [0, 0, 0],
+                [0, 0, 0],
                 physicsClientId=client,
             )
             p.changeConstraint(
@@ -91,8 +98,12 @@ class Arm:
         impulse with the time step in force when it is set, so :meth:`reset` sets it again."""
         tree = list(self.structure.tree)
         p.setJointMotorControlArray(
-            self.body, tree, p.VELOCITY_CONTROL, targetVelocities=[0.0] * len(tree),
-            forces=self._friction, physicsClientId=self.client,
+            self.body,
+            tree,
+            p.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * len(tree),
+            forces=self._friction,
+            physicsClientId=self.client,
         )
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
@@ -129,8 +140,9 @@ class Arm:
         """
         self.reset(q, np.zeros(len(self.joints)))
         n = p.getNumJoints(self.body, physicsClientId=self.client)
-        states = p.getLinkStates(self.body, list(range(n)), computeForwardKinematics=True,
-                                 physicsClientId=self.client)
+        states = p.getLinkStates(
+            self.body, list(range(n)), computeForwardKinematics=True, physicsClientId=self.client
+        )
         names = [p.getJointInfo(self.body, j, physicsClientId=self.client)[12].decode() for j in range(n)]
         return {name: (np.array(st[4]), np.array(st[0])) for name, st in zip(names, states)}
 
@@ -166,7 +178,10 @@ class RigidBodyModel:
         """``M(q) qdd + C(q, qd) qd + G(q)``, (3,)."""
         st = self.structure
         tau = p.calculateInverseDynamics(
-            self.body, st.tree_positions(q), st.tree_velocities(qd), st.tree_velocities(qdd),
+            self.body,
+            st.tree_positions(q),
+            st.tree_velocities(qd),
+            st.tree_velocities(qdd),
             physicsClientId=self.client,
         )
         return st.S.T @ np.array(tau)
@@ -191,9 +206,7 @@ class RigidBodyModel:
         cols = [self._id(q, qd + ek) - self._id(q, qd - ek) for ek in eye]
         return np.stack(cols, axis=1) / 4.0  # the G(q) parts cancel in each difference
 
-    def terms(
-        self, q: np.ndarray, qd: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def terms(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``M, C, G`` along a trajectory, (T, 3), (T, 3) -> (T, 3, 3), (T, 3, 3), (T, 3).
 
         Called once per plan, before the control loop: the nominal terms of the controller depend on

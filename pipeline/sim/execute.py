@@ -103,7 +103,9 @@ class SimResult:
     metrics: dict = field(default_factory=dict)
 
 
-def resample(t: np.ndarray, x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def resample(
+    t: np.ndarray, x: np.ndarray, dt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Cubic-spline resampling of a plan onto a uniform ``dt`` grid, with its two derivatives."""
     t = np.asarray(t, dtype=float)
     spline = CubicSpline(t, np.asarray(x, dtype=float), axis=0)
@@ -182,13 +184,18 @@ def execute(
     x_cmd = scene.command(x_task)
     try:
         q_d, qd_d, qdd_d = joint_plan(
-            tt, placement.to_world(x_cmd), geom,
-            xd=placement.vector_to_world(xd_task), xdd=placement.vector_to_world(xdd_task),
+            tt,
+            placement.to_world(x_cmd),
+            geom,
+            xd=placement.vector_to_world(xd_task),
+            xdd=placement.vector_to_world(xdd_task),
         )
     except UnreachableError as err:  # say it in the caller's frame and time too
         raise UnreachableError(
             f"plan sample {err.index} (t = {tt[err.index]:.3f} s, task-frame point "
-            f"{np.round(x_cmd[err.index], 5).tolist()} m) is unreachable: {err}", err.index, err.point
+            f"{np.round(x_cmd[err.index], 5).tolist()} m) is unreachable: {err}",
+            err.index,
+            err.point,
         ) from None
     contact = scene.contact_mask(x_cmd)
     plan = Plan(tt, q_d, qd_d, qdd_d)
@@ -208,9 +215,20 @@ def execute(
         arm.reset(q0, qd_d[0])
         controller.prepare(plan, model)
         log = _run_loop(
-            client, arm, scene, controller, plan, contact, geom, lower, upper,
-            tau_max=tau_max, stop_on_violation=stop_on_violation, max_error=max_error,
-            check_every=check_every, progress=progress,
+            client,
+            arm,
+            scene,
+            controller,
+            plan,
+            contact,
+            geom,
+            lower,
+            upper,
+            tau_max=tau_max,
+            stop_on_violation=stop_on_violation,
+            max_error=max_error,
+            check_every=check_every,
+            progress=progress,
         )
         controller.finish()
     finally:
@@ -232,15 +250,28 @@ def execute(
     if n:
         metrics["cartesian_rmse_plan"] = cartesian_rmse(x_exec, x_task[:n])
     return SimResult(
-        t=tt[:n], x_plan=x_task[:n], x_cmd=x_cmd[:n], x_exec=x_exec, q_d=q_d[:n], q=q, e=e, lower=lo, upper=up,
-        tau=log["tau"][:n], contact_force=log["force"][:n], clearance=clearance,
+        t=tt[:n],
+        x_plan=x_task[:n],
+        x_cmd=x_cmd[:n],
+        x_exec=x_exec,
+        q_d=q_d[:n],
+        q=q,
+        e=e,
+        lower=lo,
+        upper=up,
+        tau=log["tau"][:n],
+        contact_force=log["force"][:n],
+        clearance=clearance,
         min_clearance=float(clearance[:, 1].min()) if len(clearance) else float("inf"),
-        collisions=log["collisions"], violated=violated,
+        collisions=log["collisions"],
+        violated=violated,
         violation_time=float(tt[np.flatnonzero(out)[0]]) if violated else None,
-        diverged=log["diverged"], completed=n == len(tt),
+        diverged=log["diverged"],
+        completed=n == len(tt),
         network=network.copy() if network is not None else None,
         controller=getattr(controller, "name", type(controller).__name__),
-        wall_time=log["wall"], rtf=sim_time / log["wall"] if log["wall"] > 0 else float("inf"),
+        wall_time=log["wall"],
+        rtf=sim_time / log["wall"] if log["wall"] > 0 else float("inf"),
         cpu_rtf=sim_time / log["cpu"] if log["cpu"] > 0 else float("inf"),
         metrics=metrics,
     )
@@ -332,6 +363,14 @@ def _run_loop(
     force = np.zeros((T, 3))
     for k, f in FORCE:
         force[k] = f
-    return {"n": n, "q": q_log[:n], "tau": tau_log[:n],
-            "force": force, "clearance": clearance, "collisions": collisions, "diverged": diverged,
-            "wall": wall, "cpu": cpu}
+    return {
+        "n": n,
+        "q": q_log[:n],
+        "tau": tau_log[:n],
+        "force": force,
+        "clearance": clearance,
+        "collisions": collisions,
+        "diverged": diverged,
+        "wall": wall,
+        "cpu": cpu,
+    }

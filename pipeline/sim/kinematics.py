@@ -72,7 +72,7 @@ class ArmGeometry:
         return math.atan2(self.lp, self.l2)
 
     @classmethod
-    def from_urdf(cls, path: str | Path = URDF_PATH) -> "ArmGeometry":
+    def from_urdf(cls, path: str | Path = URDF_PATH) -> ArmGeometry:
         """Read the geometry from the joint origins of ``phantom.urdf``."""
         root = ET.parse(path).getroot()
         joints = {j.get("name"): j for j in root.iter("joint")}
@@ -158,9 +158,7 @@ class UnreachableError(ValueError):
         self.index, self.point = index, point
 
 
-def inverse(
-    x: np.ndarray, g: ArmGeometry, *, margin: float = 1e-3, r_min: float = 0.01
-) -> np.ndarray:
+def inverse(x: np.ndarray, g: ArmGeometry, *, margin: float = 1e-3, r_min: float = 0.01) -> np.ndarray:
     """Elbow-up inverse kinematics, (T, 3) or (3,) pen-tip positions -> joint angles.
 
     Parameters

@@ -71,7 +71,9 @@ class WritingPlane:
     contact_tol: float = 1e-4
     contact_band: float = 5e-3
 
-    def build(self, client: int, arm_body: int, tip_link: int, tip_radius: float, placement: Placement) -> None:
+    def build(
+        self, client: int, arm_body: int, tip_link: int, tip_radius: float, placement: Placement
+    ) -> None:
         """Create the bodies in ``client``."""
         self.client, self.arm, self.tip_link, self.placement = client, arm_body, tip_link, placement
         half = (0.5, 0.5, 0.01)
@@ -81,8 +83,12 @@ class WritingPlane:
             0, shape, basePosition=(0.0, 0.0, top - half[2]), physicsClientId=client
         )
         p.changeDynamics(
-            self.table, -1, lateralFriction=self.friction, contactStiffness=self.stiffness,
-            contactDamping=self.damping, physicsClientId=client,
+            self.table,
+            -1,
+            lateralFriction=self.friction,
+            contactStiffness=self.stiffness,
+            contactDamping=self.damping,
+            physicsClientId=client,
         )
         p.changeDynamics(arm_body, tip_link, lateralFriction=self.friction, physicsClientId=client)
         # the base plate stands on the table: not a collision

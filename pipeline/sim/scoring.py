@@ -38,9 +38,20 @@ from idmp.control.tracking_metrics import cartesian_rmse, envelope_violations, f
 
 #: Metric names in the order they are reported.
 METRICS = (
-    "joint_rms_rad", "joint_max_rad", "envelope_max_frac", "rmse_m", "plan_rmse_m", "first_second_rmse_m",
-    "envelope_violations", "violation_s", "contact_force_err_n", "contact_force_n", "min_clearance_m",
-    "collisions", "goal_error_m", "completed",
+    "joint_rms_rad",
+    "joint_max_rad",
+    "envelope_max_frac",
+    "rmse_m",
+    "plan_rmse_m",
+    "first_second_rmse_m",
+    "envelope_violations",
+    "violation_s",
+    "contact_force_err_n",
+    "contact_force_n",
+    "min_clearance_m",
+    "collisions",
+    "goal_error_m",
+    "completed",
 )
 
 
@@ -68,8 +79,16 @@ def run_metrics(run: Mapping[str, Any], *, window: float = 1.0) -> dict[str, flo
     out: dict[str, float] = {}
     if len(t) == 0:
         inf = float("inf")
-        out.update(joint_rms_rad=inf, joint_max_rad=inf, envelope_max_frac=inf, rmse_m=inf, plan_rmse_m=inf, first_second_rmse_m=inf,
-                   envelope_violations=1.0, violation_s=0.0)
+        out.update(
+            joint_rms_rad=inf,
+            joint_max_rad=inf,
+            envelope_max_frac=inf,
+            rmse_m=inf,
+            plan_rmse_m=inf,
+            first_second_rmse_m=inf,
+            envelope_violations=1.0,
+            violation_s=0.0,
+        )
     else:
         lower, upper = (np.asarray(run[k], dtype=float).reshape(e.shape) for k in ("lower", "upper"))
         bound = np.where(e > 0, upper, -lower)
@@ -85,7 +104,9 @@ def run_metrics(run: Mapping[str, Any], *, window: float = 1.0) -> dict[str, flo
             envelope_violations=float(v["count"]),
             violation_s=float(v["duration"]),
         )
-    out["contact_force_err_n"], out["contact_force_n"] = contact_force_error(run["contact_force"], float(run["force_gain"]))
+    out["contact_force_err_n"], out["contact_force_n"] = contact_force_error(
+        run["contact_force"], float(run["force_gain"])
+    )
     clearance = np.asarray(run["clearance"], dtype=float).reshape(-1, 2)
     if bool(run["has_obstacle"]):
         out["min_clearance_m"] = float(clearance[:, 1].min()) if len(clearance) else float("inf")

@@ -40,7 +40,8 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]]) -> Plan:
     def pick(case: str) -> str:
         if case not in by_case:
             raise DataError(
-                f"experiment {exp.name!r} needs case {case!r}, which ingest did not find (data.files/data.cases)"
+                f"experiment {exp.name!r} needs case {case!r}, which ingest did not find "
+                "(data.files/data.cases)"
             )
         indices = by_case[case]
         if exp.fit_demo >= len(indices):
@@ -55,7 +56,9 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]]) -> Plan:
         tasks = [Task(c, c, [pick(c)], pick(c), c, c) for c in sorted(by_case)]
     else:
         if len(exp.base) != 1:
-            raise DataError(f"exp.kind={kind.value} needs exactly one base case, got exp.base={list(exp.base)}")
+            raise DataError(
+                f"exp.kind={kind.value} needs exactly one base case, got exp.base={list(exp.base)}"
+            )
         (base,) = exp.base
         pick(base)
         base_ids = [demo_id(base, i) for i in by_case[base]] if exp.fit_all_base_demos else [pick(base)]
@@ -97,7 +100,11 @@ def run(ctx: StageContext) -> list[Path]:
     n = [len(a.t) for a in aligned.values()]
     log.info(
         "align: %d demonstrations, %d-%d samples, %d tasks (%s)",
-        len(aligned), min(n), max(n), len(plan.tasks), plan.kind.value,
+        len(aligned),
+        min(n),
+        max(n),
+        len(plan.tasks),
+        plan.kind.value,
     )
     return plan_contract.save(ctx.out, aligned, plan)
 

@@ -22,7 +22,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
@@ -66,15 +65,7 @@ def run(ctx: StageContext) -> list[Path]:
     outputs: list[Path] = []
     for task in progress(plan.tasks, desc="fit_dmp", unit="case", enabled=ctx.progress):
         target = aligned[task.target]
-        t, x = target.t, target.x
         for placement in placements:
-
-            def add(method: Method, model: Any, fit_s: float, solver: str = "local", placement=placement) -> None:
-                label = method_label(method, placement, solver, show_placement=plan.compares_placements)
-                y = rollout_to(model, t, x)
-                n = int(model.weights_.shape[0])  # learnt weights per dimension (DMP+: a weight and a bias)
-                out.append(Rollout(task.case, method, label, t, y, x, fit_s, n, placement, solver))
-
             over: dict[str, Any] = {"placement": placement}
             if task.n_kernels is not None:
                 over["n_kernels"] = task.n_kernels
@@ -82,15 +73,21 @@ def run(ctx: StageContext) -> list[Path]:
             if file not in bases:
                 bases[file] = fit(idmp.DMP, dmp_cfg, [aligned[k] for k in task.base], **over)
                 outputs.append(artifacts.write_with(ctx.out / file, bases[file][0].save))
-            base, base_fit_s = bases[file]
             index.add(task.case, placement, file)
-            if plan.kind is Kind.self:
-                add(Method.dmp, base, base_fit_s)
-            else:
-                add(Method.dmp_base, base, base_fit_s)
-                add(Method.dmp, *fit(idmp.DMP, dmp_cfg, [target], **over))
+            fitted = [(Method.dmp if plan.kind is Kind.self else Method.dmp_base, bases[file], "local")]
+            if plan.kind is not Kind.self:
+                fitted.append((Method.dmp, fit(idmp.DMP, dmp_cfg, [target], **over), "local"))
             for solver in plan.dmp_plus_solvers:
-                add(Method.dmp_plus, *fit(idmp.DMPPlus, dmp_cfg, [target], solver=solver, **over), solver)
+                fitted.append(
+                    (Method.dmp_plus, fit(idmp.DMPPlus, dmp_cfg, [target], solver=solver, **over), solver)
+                )
+            for method, (model, fit_s), solver in fitted:
+                label = method_label(method, placement, solver, show_placement=plan.compares_placements)
+                y = rollout_to(model, target.t, target.x)
+                n = int(model.weights_.shape[0])  # learnt weights per dimension (DMP+: a weight and a bias)
+                out.append(
+                    Rollout(task.case, method, label, target.t, y, target.x, fit_s, n, placement, solver)
+                )
     outputs.append(models.save_index(ctx.out, index))
     outputs.append(rollouts.save(ctx.out, out))
     log.info("fit_dmp: %d base DMP(s), %d rollouts", len(bases), len(out))

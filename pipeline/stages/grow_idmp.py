@@ -54,45 +54,66 @@ ALPHAS = tuple(float(a) for a in np.linspace(0.0, 1.0, 11))
 def _new_skill(base: Any, cfg: DictConfig) -> idmp.IDMP:
     c = cfg.idmp
     return idmp.IDMP(
-        base, max_increments=int(c.max_increments), tol=c.tol, zeta=c.zeta.value,
-        feature_scale=c.feature_scale, seed=c.seed,
+        base,
+        max_increments=int(c.max_increments),
+        tol=c.tol,
+        zeta=c.zeta.value,
+        feature_scale=c.feature_scale,
+        seed=c.seed,
     )
 
 
-def _grow(skill: idmp.IDMP, total: int, step: Callable[[], Any], enabled: bool) -> float:
-    """Grow up to ``total`` increments in one library call ``step()`` (Algorithm 1 stops earlier once
-    e < delta), with the library's own progress bar over the increments; returns the wall time."""
+def _grow(skill: idmp.IDMP, total: int, enabled: bool, step: Callable[..., Any], *args: Any) -> float:
+    """Grow up to ``total`` increments in one library call ``step(*args)`` (Algorithm 1 stops earlier
+    once e < delta), with the library's own progress bar over the increments; returns the wall time."""
     start = time.perf_counter()
     skill.max_increments = total
     skill.progress = shown(enabled)
     try:
-        step()
+        step(*args)
     finally:
         skill.progress = False  # a saved skill carries no terminal setting
     return time.perf_counter() - start
 
 
-def _grown(case: str, skill: idmp.IDMP, demo: AlignedDemo, fit_s: float, n: int, label: str,
-           placement: str = "time", style: str | None = None) -> Rollout:
+def _grown(
+    case: str,
+    skill: idmp.IDMP,
+    demo: AlignedDemo,
+    fit_s: float,
+    n: int,
+    label: str,
+    placement: str = "time",
+    style: str | None = None,
+) -> Rollout:
     t, x = demo.t, demo.x
     history = np.stack([rollout_to(skill.at(m, style=style), t, x) for m in range(skill.n_increments_ + 1)])
     return Rollout(
-        case, Method.idmp, label, t, history[-1], x, fit_s, 2 * n + skill.n_increments_, placement,
-        style=style, increments=skill.n_increments_, errors=np.asarray(skill.errors_, dtype=float), history=history,
+        case,
+        Method.idmp,
+        label,
+        t,
+        history[-1],
+        x,
+        fit_s,
+        2 * n + skill.n_increments_,
+        placement,
+        style=style,
+        increments=skill.n_increments_,
+        errors=np.asarray(skill.errors_, dtype=float),
+        history=history,
     )
 
 
-def _grow_styles(ctx: StageContext, plan: plan_contract.Plan, aligned: dict[str, AlignedDemo],
-                 index: models.ModelIndex) -> tuple[list[Rollout], list[Path]]:
+def _grow_styles(
+    ctx: StageContext, plan: plan_contract.Plan, aligned: dict[str, AlignedDemo], index: models.ModelIndex
+) -> tuple[list[Rollout], list[Path]]:
     task0 = plan.tasks[0]
     targets = {task.case: aligned[task.target] for task in plan.tasks}
     base = models.load_model(ctx.input("fit_dmp"), task0.case)
     skill = _new_skill(base, ctx.cfg)
-    pick = lambda field: {c: getattr(d, field) for c, d in targets.items()}  # noqa: E731
-    fit_s = _grow(
-        skill, int(ctx.cfg.idmp.max_increments),
-        lambda: skill.fit_styles(pick("t"), pick("x"), pick("xd"), pick("xdd")), ctx.progress,
-    )
+    by_style = [{c: getattr(d, field) for c, d in targets.items()} for field in ("t", "x", "xd", "xdd")]
+    fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit_styles, *by_style)
     file = models.styles_file(task0.base_name)
     outputs = [artifacts.write_with(ctx.out / file, skill.save)]
     out = []
@@ -103,8 +124,9 @@ def _grow_styles(ctx: StageContext, plan: plan_contract.Plan, aligned: dict[str,
     return out, outputs
 
 
-def _grow_each(ctx: StageContext, plan: plan_contract.Plan, aligned: dict[str, AlignedDemo],
-               index: models.ModelIndex) -> tuple[list[Rollout], list[Path]]:
+def _grow_each(
+    ctx: StageContext, plan: plan_contract.Plan, aligned: dict[str, AlignedDemo], index: models.ModelIndex
+) -> tuple[list[Rollout], list[Path]]:
     placements = plan.placements_or(ctx.cfg.dmp.placement.value)
     chain = plan.kind is Kind.transfer and bool(ctx.cfg.exp.chain)
     chained: dict[str, idmp.IDMP] = {}  # exp.chain: the last skill grown per placement, to continue from
@@ -114,27 +136,40 @@ def _grow_each(ctx: StageContext, plan: plan_contract.Plan, aligned: dict[str, A
         demo = aligned[task.target]
         t, x, xd, xdd = demo.t, demo.x, demo.xd, demo.xdd
         for placement in placements:
-            label = lambda m: method_label(m, placement, show_placement=plan.compares_placements)  # noqa: E731
+            labels = {m: method_label(m, placement, show_placement=plan.compares_placements) for m in Method}
             base = models.load_model(ctx.input("fit_dmp"), task.case, placement)
             skill = copy.deepcopy(chained[placement]) if placement in chained else _new_skill(base, ctx.cfg)
-            fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), lambda: skill.fit(t, x, xd, xdd), ctx.progress)
+            fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit, t, x, xd, xdd)
             file = models.skill_file(task.case, placement, first=placement == placements[0])
             outputs.append(artifacts.write_with(ctx.out / file, skill.save))
             index.add(task.case, placement, file)
-            out.append(_grown(task.case, skill, demo, fit_s, base.n_kernels, label(Method.idmp), placement))
+            out.append(_grown(task.case, skill, demo, fit_s, base.n_kernels, labels[Method.idmp], placement))
             if chain:
                 chained[placement] = skill
             if plan.kind is Kind.self:
                 n_equal = 2 * base.n_kernels + skill.n_increments_
                 start = time.perf_counter()
                 equal = make(idmp.DMP, ctx.cfg.dmp, n_kernels=n_equal, placement=placement).fit(t, x, xd, xdd)
-                out.append(Rollout(
-                    task.case, Method.dmp_equal_params, label(Method.dmp_equal_params), t, rollout_to(equal, t, x),
-                    x, time.perf_counter() - start, n_equal, placement,
-                ))
+                out.append(
+                    Rollout(
+                        task.case,
+                        Method.dmp_equal_params,
+                        labels[Method.dmp_equal_params],
+                        t,
+                        rollout_to(equal, t, x),
+                        x,
+                        time.perf_counter() - start,
+                        n_equal,
+                        placement,
+                    )
+                )
             log.info(
                 "grow_idmp: %s %s: %d increments, e %.4g -> %.4g",
-                task.case, placement, skill.n_increments_, skill.errors_[0], skill.errors_[-1],
+                task.case,
+                placement,
+                skill.n_increments_,
+                skill.errors_[0],
+                skill.errors_[-1],
             )
     return out, outputs
 
@@ -168,7 +203,9 @@ def errors_csv(out: list[Rollout]) -> str:
     length = max(len(r.errors) for r in grown)
     lines = [",".join(["increment", *(f"e_m_{r.case}{placement_suffix(r.placement)}" for r in grown)])]
     for m in range(length):
-        lines.append(",".join([str(m), *(repr(float(r.errors[m])) if m < len(r.errors) else "" for r in grown)]))
+        lines.append(
+            ",".join([str(m), *(repr(float(r.errors[m])) if m < len(r.errors) else "" for r in grown)])
+        )
     return "\n".join(lines) + "\n"
 
 

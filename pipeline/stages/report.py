@@ -38,5 +38,7 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
     """The report's tab: a 2-D view per figure this run made (an experiment draws only its own)."""
-    return rrb.Grid(*[rrb.Spatial2DView(origin=f"{ROOT}/{p.stem}", name=p.stem) for p in figures(stage_dir)],
-                    name="report")
+    return rrb.Grid(
+        *[rrb.Spatial2DView(origin=f"{ROOT}/{p.stem}", name=p.stem) for p in figures(stage_dir)],
+        name="report",
+    )

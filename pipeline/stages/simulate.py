@@ -89,7 +89,9 @@ def trajectories(ctx: StageContext) -> list[Trajectory]:
         if not obstacle:
             return None
         if n_blocks is None:
-            raise DataError(f"simulate: sim.scene=obstacle needs the height of case {case!r}: add it to exp.blocks")
+            raise DataError(
+                f"simulate: sim.scene=obstacle needs the height of case {case!r}: add it to exp.blocks"
+            )
         return n_blocks
 
     def generalised(case: str, model: Any, t: np.ndarray, x: np.ndarray, h: int | None) -> list[Trajectory]:
@@ -108,7 +110,9 @@ def trajectories(ctx: StageContext) -> list[Trajectory]:
         task0 = tasks[0]
         demo = aligned[task0.base[0]]
         base = models.load_model(ctx.input("fit_dmp"), task0.case)
-        out += generalised(task0.base_name, base, demo.t, demo.x, height(task0.base_name, task0.base_n_blocks))
+        out += generalised(
+            task0.base_name, base, demo.t, demo.x, height(task0.base_name, task0.base_n_blocks)
+        )
     grown: dict[str, rollouts.Rollout] = {}
     for r in rollouts.load(ctx.input("grow_idmp")):
         if r.method is Method.idmp:
@@ -143,7 +147,8 @@ def make_placement(sim: DictConfig) -> Placement:
 
 
 def check_reachable(trajs: list[Trajectory], sim: DictConfig) -> None:
-    """Every planned point in reach, or an error naming case, sample, time and point -- before any simulation."""
+    """Every planned point in reach, or an error naming case, sample, time and point -- before any
+    simulation."""
     geom, placement = ArmGeometry.from_urdf(), make_placement(sim)
     for traj in trajs:
         x_cmd = make_scene(traj, sim).command(traj.x)
@@ -152,7 +157,8 @@ def check_reachable(trajs: list[Trajectory], sim: DictConfig) -> None:
         except UnreachableError as err:
             i = err.index
             raise UnreachableTargetError(
-                f"simulate: case {traj.case!r}: plan sample {i} (t = {traj.t[i] - traj.t[0]:.3f} s, task-frame "
+                f"simulate: case {traj.case!r}: plan sample {i} "
+                f"(t = {traj.t[i] - traj.t[0]:.3f} s, task-frame "
                 f"point {np.round(x_cmd[i], 5).tolist()} m) is outside the arm's reachable workspace with "
                 f"sim.placement translation={list(placement.translation)} yaw={placement.yaw:.4f} "
                 f"scale={placement.scale}: {err}"
@@ -167,7 +173,9 @@ def make_controller(method: Controller, cfg: DictConfig, network: Any = None) ->
         gains = dict(c["nn"])
         n_lattice = gains.pop("n_lattice")
         extra = {"n_lattice": n_lattice} if kind.value == "adaptive_nn" else {}
-        return make_library_controller(kind.value, envelope=c["envelope"], gains=gains, network=network, **extra)
+        return make_library_controller(
+            kind.value, envelope=c["envelope"], gains=gains, network=network, **extra
+        )
     return make_library_controller(kind.value, **c[kind.value])
 
 
@@ -183,7 +191,9 @@ def run(ctx: StageContext) -> list[Path]:
         make_controller(m, ctx.cfg)  # inconsistent gains fail before any work
     trajs = trajectories(ctx) if sim.enabled else []
     log.info(
-        "simulate: %d trajectories x %d controllers (%s)", len(trajs), len(methods),
+        "simulate: %d trajectories x %d controllers (%s)",
+        len(trajs),
+        len(methods),
         ", ".join(m.value for m in methods),
     )
     check_reachable(trajs, sim)
@@ -205,39 +215,69 @@ def run(ctx: StageContext) -> list[Path]:
                 scene = make_scene(traj, sim)
                 try:
                     res = execute(
-                        traj.t, traj.x, scene, ctrl, placement=placement, dt=float(sim.dt), progress=ctx.progress,
-                        model=model, envelope=envelope, q0_offset=np.asarray(sim.q0_offset, dtype=float),
-                        tau_max=float(sim.tau_max), stop_on_violation=bool(sim.stop_on_violation),
-                        max_error=float(sim.max_error), check_every=int(sim.check_every),
+                        traj.t,
+                        traj.x,
+                        scene,
+                        ctrl,
+                        placement=placement,
+                        dt=float(sim.dt),
+                        progress=ctx.progress,
+                        model=model,
+                        envelope=envelope,
+                        q0_offset=np.asarray(sim.q0_offset, dtype=float),
+                        tau_max=float(sim.tau_max),
+                        stop_on_violation=bool(sim.stop_on_violation),
+                        max_error=float(sim.max_error),
+                        check_every=int(sim.check_every),
                         solver_iterations=int(sim.solver_iterations),
                     )
                 except UnreachableError as err:  # the resampled plan left the workspace between samples
                     raise UnreachableTargetError(f"simulate: case {traj.case!r}: {err}") from None
                 name = runs.run_file(traj.case, method.value)
-                # the goal as commanded: on the plane the pen is pressed press_depth into it, as along the path
+                # the goal as commanded: on the plane the pen is pressed press_depth into it,
+                # as along the path
                 goal = scene.command(traj.goal[None])[0]
                 flags = {
-                    "completed": res.completed, "diverged": res.diverged, "violated": res.violated,
-                    "collisions": res.collisions, "has_obstacle": traj.n_blocks is not None,
+                    "completed": res.completed,
+                    "diverged": res.diverged,
+                    "violated": res.violated,
+                    "collisions": res.collisions,
+                    "has_obstacle": traj.n_blocks is not None,
                 }
                 outputs.append(runs.save_run(ctx.out / name, _arrays(res, goal, scene.estimate_gain), flags))
                 network = res.network
-                summary.append(RunEntry(
-                    traj.case, traj.skill, method.value, name, "plane" if traj.n_blocks is None else "obstacle",
-                    traj.n_blocks, traj.target_index, traj.goal.tolist(), int(len(res.t)), res.completed,
-                    res.diverged, res.violated, int(res.collisions),
-                    network.n_centres if network is not None else 0,
-                    previous if reuse and carried is not None else None,
-                ))
+                summary.append(
+                    RunEntry(
+                        traj.case,
+                        traj.skill,
+                        method.value,
+                        name,
+                        "plane" if traj.n_blocks is None else "obstacle",
+                        traj.n_blocks,
+                        traj.target_index,
+                        traj.goal.tolist(),
+                        int(len(res.t)),
+                        res.completed,
+                        res.diverged,
+                        res.violated,
+                        int(res.collisions),
+                        network.n_centres if network is not None else 0,
+                        previous if reuse and carried is not None else None,
+                    )
+                )
                 timings[f"{traj.case}/{method.value}"] = {"wall_s": res.wall_time, "rtf": res.rtf}
                 if reuse:
                     carried = network
                 log.info(
-                    "simulate: %s %s: %d steps, RMSE %.3f mm, %s%s, %.2f s (RTF %.1f)", traj.case, method.value,
-                    len(res.t), res.metrics.get("cartesian_rmse_plan", float("nan")) * 1e3,
+                    "simulate: %s %s: %d steps, RMSE %.3f mm, %s%s, %.2f s (RTF %.1f)",
+                    traj.case,
+                    method.value,
+                    len(res.t),
+                    res.metrics.get("cartesian_rmse_plan", float("nan")) * 1e3,
                     "violated the envelope" if res.violated else "inside the envelope",
                     "" if res.completed else (", DIVERGED" if res.diverged else ", stopped early"),
-                    res.wall_time, res.rtf,
+                    res.wall_time,
+                    res.rtf,
                 )
             previous = traj.case
     finally:
