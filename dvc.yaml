@@ -198,6 +198,7 @@ stages:
     - pipeline/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
+    - pipeline/model_factory.py
     - pipeline/obstacle_geometry.py
     - pipeline/preprocess.py
     - pipeline/progress.py

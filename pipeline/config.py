@@ -25,6 +25,7 @@ import idmp
 from idmp.control import AdaptiveNNController, ComputedTorqueController, Envelope, NNGains, PDController
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.runs import Controller
+from pipeline.logs.haptic_log import Topics
 from pipeline.preprocess import AlignParams
 from pipeline.rundir import register_resolvers
 from pipeline.sim import Placement, WritingPlane, execute
@@ -56,12 +57,13 @@ class OnTruncated(enum.StrEnum):
 
 @dataclass
 class TopicsConfig:
-    """ROS 2 topic names in the MCAP logs; null means the log has no such topic."""
+    """ROS 2 topic names in the MCAP logs (:class:`pipeline.logs.haptic_log.Topics`); null means the
+    log has no such topic."""
 
-    pose: str = "/phantom/pose"
-    button: str | None = "/phantom/button"
-    wrench: str | None = None
-    joints: str | None = None
+    pose: str = default(Topics, "pose")
+    button: str | None = default(Topics, "button")
+    wrench: str | None = default(Topics, "wrench")
+    joints: str | None = default(Topics, "joints")
 
 
 @dataclass

@@ -42,6 +42,7 @@ from pipeline.contracts.rollouts import Method
 from pipeline.contracts.runs import Controller, RunEntry, library_kind, target_case
 from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
+from pipeline.model_factory import generalise, rollout_to
 from pipeline.obstacle_geometry import OBSTACLE
 from pipeline.progress import progress
 from pipeline.recording import log_path
@@ -95,15 +96,15 @@ def trajectories(ctx: StageContext) -> list[Trajectory]:
         return n_blocks
 
     def generalised(case: str, model: Any, t: np.ndarray, x: np.ndarray, h: int | None) -> list[Trajectory]:
-        tau = float(t[-1] - t[0])
         if not by_targets:
-            y = _as3d(model.rollout(t, x0=x[0], g=x[-1], tau=tau))
+            y = _as3d(rollout_to(model, t, x))
             return [Trajectory(case, case, t, y, y[-1].copy(), h)]
-        out = []
-        for k, g in enumerate(OBSTACLE.targets()):
-            y = _as3d(model.rollout(t, x0=x[0], g=g, tau=tau))
-            out.append(Trajectory(target_case(case, k), case, t, y, np.asarray(g, dtype=float), h, k))
-        return out
+        targets = OBSTACLE.targets()
+        plans = generalise(model, t, x[0], targets)
+        return [
+            Trajectory(target_case(case, k), case, t, _as3d(y), np.asarray(g, dtype=float), h, k)
+            for k, (y, g) in enumerate(zip(plans, targets))
+        ]
 
     out: list[Trajectory] = []
     if sim.include_base and tasks:
