@@ -51,7 +51,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ["pinv_append", "lstsq_append"]
+__all__ = ["pinv_append", "lstsq_append", "LstsqAppend"]
 
 
 # --------------------------------------------------------------------------- #
@@ -76,8 +76,8 @@ def _check_rcond(rcond: float | None) -> None:
         raise ValueError(f"rcond must be None or a finite non-negative real number; got {rcond!r}")
 
 
-def _validate_base(A: object, A_pinv: object, a: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Validate ``A``, ``A_pinv`` and ``a``; return them as arrays, ``a`` as (N, k)."""
+def _validate_matrix(A: object, A_pinv: object) -> tuple[np.ndarray, np.ndarray]:
+    """Validate ``A`` and ``A_pinv``; return them as arrays."""
     A = _as_float_array(A, "A")
     if A.ndim != 2:
         raise ValueError(f"A must be a 2-D array of shape (N, n); got shape {A.shape}")
@@ -88,6 +88,11 @@ def _validate_base(A: object, A_pinv: object, a: object) -> tuple[np.ndarray, np
             f"A_pinv has shape {A_pinv.shape}; expected (n, N) = {(n, N)} "
             f"(the transpose of A's shape {A.shape})"
         )
+    return A, A_pinv
+
+
+def _validate_block(a: object, N: int) -> np.ndarray:
+    """Validate the block ``a`` of new columns for a matrix of ``N`` rows; return it as (N, k)."""
     a = _as_float_array(a, "a")
     if a.ndim not in (1, 2) or a.shape[0] != N:
         raise ValueError(
@@ -95,7 +100,13 @@ def _validate_base(A: object, A_pinv: object, a: object) -> tuple[np.ndarray, np
         )
     if a.ndim == 1:
         a = a[:, None]
-    return A, A_pinv, a
+    return a
+
+
+def _validate_base(A: object, A_pinv: object, a: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Validate ``A``, ``A_pinv`` and ``a``; return them as arrays, ``a`` as (N, k)."""
+    A, A_pinv = _validate_matrix(A, A_pinv)
+    return A, A_pinv, _validate_block(a, A.shape[0])
 
 
 def _ct(x: np.ndarray) -> np.ndarray:
@@ -107,7 +118,7 @@ def _ct(x: np.ndarray) -> np.ndarray:
 # core
 # --------------------------------------------------------------------------- #
 def _block_terms(
-    A: np.ndarray, A_pinv: np.ndarray, a: np.ndarray, rcond: float | None
+    A: np.ndarray, A_pinv: np.ndarray, a: np.ndarray, rcond: float | None, A_norm: float | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     r"""Shared intermediate terms of eq. (9) / Cline's formula.
 
@@ -116,7 +127,8 @@ def _block_terms(
     null space of :math:`c`, ``dVn = d @ Vn`` and
     ``G = I + dVn^H dVn``.  With :math:`Q = V_n V_n^H`, the matrix
     :math:`QK` equals :math:`V_n G^{-1} V_n^H`, because :math:`Q` commutes
-    with :math:`I + Q d^T d Q`.
+    with :math:`I + Q d^T d Q`.  ``A_norm`` is :math:`\|A\|_F` if the caller
+    has it (:class:`LstsqAppend` computes it once for all its blocks).
     """
     N, n = A.shape
     k = a.shape[1]
@@ -133,7 +145,9 @@ def _block_terms(
     # sigma_max([A | a]) (within a factor sqrt(rank)).
     if rcond is None:
         rcond = max(N, n + k) * np.finfo(c.dtype).eps
-    scale = np.sqrt(np.linalg.norm(A) ** 2 + np.linalg.norm(a) ** 2)
+    if A_norm is None:
+        A_norm = np.linalg.norm(A)
+    scale = np.sqrt(A_norm**2 + np.linalg.norm(a) ** 2)
     tol = rcond * scale
 
     U, s, Vh = np.linalg.svd(c, full_matrices=False)
@@ -324,27 +338,62 @@ def lstsq_append(
     the inputs is :math:`O(N k)`.  The :math:`N \times (n + k)`
     pseudo-inverse is never formed.
     """
-    _check_rcond(rcond)
-    A, A_pinv, a = _validate_base(A, A_pinv, a)
-    N, n = A.shape
-    Y = _as_float_array(Y, "Y")
-    if Y.ndim not in (1, 2) or Y.shape[0] != N:
-        raise ValueError(
-            f"Y has shape {Y.shape}; expected (N,) or (N, r) with N = {N} (the number of rows of A)"
-        )
-    W = _as_float_array(W, "W")
-    expected_W = (n,) + Y.shape[1:]
-    if W.shape != expected_W:
-        raise ValueError(
-            f"W has shape {W.shape}; expected {expected_W} "
-            f"(n = {n} columns of A, matching Y of shape {Y.shape})"
-        )
-    vector = Y.ndim == 1
-    Y2 = Y[:, None] if vector else Y
-    W2 = W[:, None] if vector else W
+    return LstsqAppend(A, A_pinv, rcond=rcond).solve(W, Y, a)
 
-    d, c_pinv, Vn, dVn, G = _block_terms(A, A_pinv, a, rcond)
-    cY = c_pinv @ Y2  # (k, r)
-    bTY = cY + Vn @ np.linalg.solve(G, _ct(dVn) @ (W2 - d @ cY))
-    W_new = np.vstack([W2 - d @ bTY, bTY])
-    return W_new[:, 0] if vector else W_new
+
+class LstsqAppend:
+    r"""Lemma 1 least-squares updates of one design matrix :math:`A` by many blocks :math:`a`.
+
+    ``LstsqAppend(A, A_pinv).solve(W, Y, a)`` is :func:`lstsq_append` ``(A, A_pinv, W, Y, a)``, the
+    same operations and the same result bit for bit; what depends on :math:`A` alone (its
+    validation and :math:`\|A\|_F`) is done once, when the solver is made. IDMP growth solves
+    against the same :math:`\Psi` with a new block :math:`-\Upsilon` at every increment.
+
+    Parameters
+    ----------
+    A : ndarray, shape (N, n)
+        Design matrix.
+    A_pinv : ndarray, shape (n, N)
+        Its pseudo-inverse (used as given, not checked).
+    rcond : float or None, optional
+        Relative rank tolerance for :math:`c`, as for :func:`pinv_append`.
+
+    Raises
+    ------
+    ValueError
+        As :func:`lstsq_append`, for ``A``, ``A_pinv`` and ``rcond`` here, for the rest in
+        :meth:`solve`.
+    """
+
+    def __init__(self, A: np.ndarray, A_pinv: np.ndarray, *, rcond: float | None = None) -> None:
+        _check_rcond(rcond)
+        self.A, self.A_pinv = _validate_matrix(A, A_pinv)
+        self.rcond = rcond
+        self._A_norm = np.linalg.norm(self.A)
+
+    def solve(self, W: np.ndarray, Y: np.ndarray, a: np.ndarray) -> np.ndarray:
+        r""":math:`[A \mid a]^+ Y` from :math:`W = A^+ Y`; see :func:`lstsq_append`."""
+        A = self.A
+        N, n = A.shape
+        a = _validate_block(a, N)
+        Y = _as_float_array(Y, "Y")
+        if Y.ndim not in (1, 2) or Y.shape[0] != N:
+            raise ValueError(
+                f"Y has shape {Y.shape}; expected (N,) or (N, r) with N = {N} (the number of rows of A)"
+            )
+        W = _as_float_array(W, "W")
+        expected_W = (n,) + Y.shape[1:]
+        if W.shape != expected_W:
+            raise ValueError(
+                f"W has shape {W.shape}; expected {expected_W} "
+                f"(n = {n} columns of A, matching Y of shape {Y.shape})"
+            )
+        vector = Y.ndim == 1
+        Y2 = Y[:, None] if vector else Y
+        W2 = W[:, None] if vector else W
+
+        d, c_pinv, Vn, dVn, G = _block_terms(A, self.A_pinv, a, self.rcond, self._A_norm)
+        cY = c_pinv @ Y2  # (k, r)
+        bTY = cY + Vn @ np.linalg.solve(G, _ct(dVn) @ (W2 - d @ cY))
+        W_new = np.vstack([W2 - d @ bTY, bTY])
+        return W_new[:, 0] if vector else W_new

@@ -32,16 +32,16 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 from tqdm.auto import tqdm
 
 from . import persistence
 from .basis import normalized_features
 from .dmp import DMP, start_velocity
 from .dmp_plus import DMPPlus
-from .greville import lstsq_append
+from .greville import LstsqAppend
 from .phase import phase
-from .primitive import Primitive
+from .primitive import PreparedRollout, Primitive
 from .transition import TransitionState, Zeta, enhancement_nodes, grown_forcing, incremental_features
 from .validation import Demo, check_choice, check_count, check_demos, check_positive
 
@@ -60,10 +60,33 @@ def modification_weights(
     in the minimum-norm least-squares sense, from :math:`\\Psi^+` and the current block
     :math:`\\Upsilon`.
     """
+    return _modification_weights(LstsqAppend(Psi, Psi_pinv, rcond=rcond), gamma, upsilon, delta_f)
+
+
+def _modification_weights(
+    lemma1: LstsqAppend, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`modification_weights` with a Lemma 1 solver for :math:`\\Psi` made once per growth."""
     Y = delta_f * (gamma / (1.0 - gamma))[:, None]
-    W = lstsq_append(Psi, Psi_pinv, Psi_pinv @ Y, Y, -upsilon, rcond=rcond)
-    n = Psi.shape[1]
+    W = lemma1.solve(lemma1.A_pinv @ Y, Y, -upsilon)
+    n = lemma1.A.shape[1]
     return W[:n], W[n:]
+
+
+_blas_controller: ThreadpoolController | None = None
+
+
+def _single_threaded_blas():
+    """``threadpool_limits(limits=1, user_api="blas")``, scanning the loaded libraries only once.
+
+    Making a :class:`~threadpoolctl.ThreadpoolController` inspects every shared library of the
+    process (about 2 ms, as much as ten increments' Lemma 1 updates); the BLAS libraries it finds,
+    numpy's and scipy's, are loaded by importing this package, so one scan serves every growth.
+    """
+    global _blas_controller
+    if _blas_controller is None:
+        _blas_controller = ThreadpoolController()
+    return _blas_controller.limit(limits=1, user_api="blas")
 
 
 class IDMP:
@@ -194,7 +217,7 @@ class IDMP:
     def _grow(self, targets: dict[str, list[Demo]]) -> IDMP:
         # Growth works on small matrices (T x m, m <= a few dozen), where BLAS threads cost more
         # in synchronisation than they gain: run it single-threaded.
-        with threadpool_limits(limits=1, user_api="blas"):
+        with _single_threaded_blas():
             return self._grow_single_threaded(targets)
 
     def _grow_single_threaded(self, targets: dict[str, list[Demo]]) -> IDMP:
@@ -213,14 +236,19 @@ class IDMP:
         phi = dmp.kernels(s)
         phi_sum = phi.sum(axis=1)
         Psi = normalized_features(phi, s)
-        Psi_pinv = np.linalg.pinv(Psi)
+        lemma1 = LstsqAppend(Psi, np.linalg.pinv(Psi), rcond=self.rcond)
+        f_original = Psi @ dmp.weights_  # theta^T Psi on the grid, the first term of eq. (22) in every state
         goals = np.stack([self._target_summary(demos) for demos in targets.values()])
+        # The stop criterion rolls every demonstration out once per increment, with the same times,
+        # start, goal and duration: the forcing-free part of those rollouts is prepared here, once.
+        # Gains, decay and scaling of every transition state are the base DMP's.
         checks = [
             (
                 name,
-                demo.t,
                 demo.x,
-                start_velocity(demo),
+                PreparedRollout(
+                    dmp, demo.t, x0=demo.x[0], g=demo.x[-1], tau=demo.t[-1], xd0=start_velocity(demo)
+                ),
                 demo.t.size == s.size
                 and np.allclose(phase(demo.t, demo.t[-1], dmp.o), s, rtol=1e-12, atol=0),
             )
@@ -239,7 +267,7 @@ class IDMP:
         f_grown = None
         if self.n_increments_:
             gamma, upsilon = incremental_features(phi_sum, s, eta)
-            f_grown = self._grown_on_grid(Psi, gamma, upsilon, names)
+            f_grown = self._grown_on_grid(f_original, Psi, gamma, upsilon, names)
         error = self._error(checks, f_grown)
         errors = [error] if self.errors_.size == 0 else []
         S, n, d = len(names), dmp.n_kernels, self._d
@@ -258,12 +286,12 @@ class IDMP:
                 [eta, enhancement_nodes(phi, self.W_e_[:, -1:], self.beta_e_[-1:], self.zeta)]
             )
             gamma, upsilon = incremental_features(phi_sum, s, eta)
-            theta_C, theta_U = modification_weights(Psi, Psi_pinv, gamma, upsilon, delta_f, self.rcond)
+            theta_C, theta_U = _modification_weights(lemma1, gamma, upsilon, delta_f)
             self._theta_C.append(theta_C.reshape(n, S, d).transpose(1, 0, 2))
             self._theta_U.append(theta_U.reshape(-1, S, d).transpose(1, 0, 2))
             self._targets.append(goals)
             self.n_increments_ += 1
-            error = self._error(checks, self._grown_on_grid(Psi, gamma, upsilon, names))
+            error = self._error(checks, self._grown_on_grid(f_original, Psi, gamma, upsilon, names))
             errors.append(error)
         self.errors_ = np.append(self.errors_, errors)
         return self
@@ -289,9 +317,11 @@ class IDMP:
         tau = np.mean([d.t[-1] for d in demos])
         return np.concatenate([x0, g, xd0, [tau]])
 
-    def _grown_on_grid(self, Psi, gamma, upsilon, names) -> dict[str, np.ndarray]:
-        """Forcing term of the current state of every style on the common phase grid, eq. (22)."""
-        f = Psi @ self.dmp.weights_
+    def _grown_on_grid(self, f, Psi, gamma, upsilon, names) -> dict[str, np.ndarray]:
+        """Forcing term of the current state of every style on the common phase grid, eq. (22).
+
+        ``f`` is the original skill's forcing term there, :math:`\\theta^T \\Psi`.
+        """
         m = self.n_increments_
         return {
             name: grown_forcing(f, Psi, gamma, upsilon, self._theta_C[m - 1][k], self._theta_U[m - 1][k])
@@ -301,16 +331,22 @@ class IDMP:
     def _error(self, checks: list[tuple], f_grown: dict[str, np.ndarray] | None) -> float:
         """Stop criterion of Algorithm 1, :math:`e = \\sum |x - x^N|`, of the current state.
 
-        ``checks`` holds, per demonstration, ``(style, t, x, xd0, on_grid)``; those on the common
-        phase grid reuse the forcing term already computed there.
+        ``checks`` holds, per demonstration, ``(style, x, rollout, on_grid)``, ``rollout`` a
+        :class:`~idmp.primitive.PreparedRollout` to the demonstration's start, goal, duration and
+        start velocity on its times; those on the common phase grid (and uniform, so that the
+        rollout needs the forcing term at its samples only) reuse the forcing term already
+        computed there, the others evaluate the state's.
         """
         total = 0.0
         states = {}
-        for name, t, x, xd0, on_grid in checks:
-            state = states.setdefault(name, self.at(self.n_increments_, style=name))
-            forcing = f_grown[name] if (on_grid and f_grown is not None) else None
-            rolled = state.rollout(t, x0=x[0], g=x[-1], tau=t[-1], xd0=xd0, forcing_values=forcing)
-            total += float(np.abs(rolled - x).sum())
+        for name, x, rollout, on_grid in checks:
+            if on_grid and rollout.uniform and f_grown is not None:
+                forcing = f_grown[name]
+            else:
+                if name not in states:
+                    states[name] = self.at(self.n_increments_, style=name)
+                forcing = states[name].forcing(rollout.s)
+            total += float(np.abs(rollout.positions(forcing) - x).sum())
         return total
 
     # -- transition states ------------------------------------------------------------------

@@ -48,6 +48,9 @@ def _transfer_function(Phi: np.ndarray, B: np.ndarray, C: np.ndarray, feedthroug
 def _foh_filters(dt: float, tau: float, K: float, D: float):
     r"""Discrete filters (numerator for x, numerator for v, denominator, state maps) for step ``dt``.
 
+    Returns ``(num_x, num_v, den, Phi, gamma2, Phi_inv)``; the arrays are shared between calls
+    (cached), so callers must not modify them.
+
     First-order hold of the input ``u`` between samples, exact for the linear system:
 
     .. math::
@@ -68,7 +71,9 @@ def _foh_filters(dt: float, tau: float, K: float, D: float):
     den = np.array([1.0, -np.trace(Phi), np.linalg.det(Phi)])
     num_x = _transfer_function(Phi, Bw, np.array([1.0, 0.0]), gamma2[0])
     num_v = _transfer_function(Phi, Bw, np.array([0.0, 1.0]), gamma2[1])
-    return num_x, num_v, den, Phi, gamma2
+    # Phi^-1 steps the start state back to lfilter's initial conditions; it depends on the same four
+    # floats, so it is inverted once here rather than in every rollout.
+    return num_x, num_v, den, Phi, gamma2, np.linalg.inv(Phi)
 
 
 def _initial_conditions(den: np.ndarray, y_past: np.ndarray) -> np.ndarray:
@@ -79,8 +84,16 @@ def _initial_conditions(den: np.ndarray, y_past: np.ndarray) -> np.ndarray:
 
 
 def integrate_uniform(
-    dt: float, u: np.ndarray, x0: np.ndarray, v0: np.ndarray, tau: float, K: float, D: float
-) -> tuple[np.ndarray, np.ndarray]:
+    dt: float,
+    u: np.ndarray,
+    x0: np.ndarray,
+    v0: np.ndarray,
+    tau: float,
+    K: float,
+    D: float,
+    *,
+    velocity: bool = True,
+) -> tuple[np.ndarray, np.ndarray | None]:
     r"""Integrate the transformation system on a uniform grid with exact first-order hold.
 
     Parameters
@@ -93,18 +106,23 @@ def integrate_uniform(
         Initial position and scaled velocity :math:`v = \tau \dot x`.
     tau, K, D : float
         Temporal scaling, stiffness and damping of eq. (1).
+    velocity : bool
+        Also filter the velocity; without it ``v`` is ``None`` (a position-only rollout skips one
+        of the two filter passes; ``x`` is the same either way).
 
     Returns
     -------
-    x, v : ndarray, shape (T, d)
+    x : ndarray, shape (T, d)
+    v : ndarray, shape (T, d), or None
     """
-    num_x, num_v, den, Phi, gamma2 = _foh_filters(float(dt), float(tau), float(K), float(D))
+    num_x, num_v, den, Phi, gamma2, Phi_inv = _foh_filters(float(dt), float(tau), float(K), float(D))
     w0 = np.stack([x0, v0]) - gamma2[:, None] * u[0][None, :]
     # States one and two steps before the start, under zero input, give lfilter's initial state.
-    Phi_inv = np.linalg.inv(Phi)
     w_m1 = Phi_inv @ w0
     w_m2 = Phi_inv @ w_m1
     x = lfilter(num_x, den, u, axis=0, zi=_initial_conditions(den, np.stack([w_m1[0], w_m2[0]])))[0]
+    if not velocity:
+        return x, None
     v = lfilter(num_v, den, u, axis=0, zi=_initial_conditions(den, np.stack([w_m1[1], w_m2[1]])))[0]
     return x, v
 
@@ -113,6 +131,47 @@ def is_uniform(t: np.ndarray) -> bool:
     """Whether the samples of ``t`` are evenly spaced (relative tolerance 1e-6)."""
     steps = np.diff(t)
     return steps.size == 0 or bool(np.all(np.abs(steps - steps.mean()) <= _UNIFORM_RTOL * steps.mean()))
+
+
+def input_grid(t: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The times at which :func:`integrate_on_grid` needs the input ``u``, and whether that is ``t``.
+
+    A uniform ``t`` (starting at 0) is its own grid; a non-uniform one is integrated on a uniform
+    grid :data:`_REFINE` times finer.
+    """
+    if is_uniform(t):
+        return t, True
+    return np.linspace(t[0], t[-1], _REFINE * (t.size - 1) + 1), False
+
+
+def integrate_on_grid(
+    t: np.ndarray,
+    grid: np.ndarray,
+    uniform: bool,
+    u: np.ndarray,
+    x0: np.ndarray,
+    v0: np.ndarray,
+    tau: float,
+    K: float,
+    D: float,
+    *,
+    velocity: bool = True,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Integrate over ``t`` given the input ``u`` on ``grid, uniform = input_grid(t)``.
+
+    A non-uniform ``t`` is read back from the fine grid with a cubic Hermite spline through
+    positions and velocities, which keeps the error at the level of the first-order hold itself.
+    With ``velocity=False`` the returned ``v`` is ``None`` (and ``x`` unchanged).
+    """
+    if uniform:
+        dt = t[1] - t[0] if t.size > 1 else 1.0
+        return integrate_uniform(dt, u, x0, v0, tau, K, D, velocity=velocity)
+    x, v = integrate_uniform(grid[1] - grid[0], u, x0, v0, tau, K, D)
+    x_of_t = CubicHermiteSpline(grid, x, v / tau, axis=0)
+    if not velocity:
+        return x_of_t(t), None
+    v_of_t = CubicHermiteSpline(grid, v, (u - K * x - D * v) / tau, axis=0)
+    return x_of_t(t), v_of_t(t)
 
 
 def integrate(
@@ -124,12 +183,5 @@ def integrate(
     :data:`_REFINE` times finer and read back with a cubic Hermite spline through positions and
     velocities, which keeps the error at the level of the first-order hold itself.
     """
-    if is_uniform(t):
-        dt = t[1] - t[0] if t.size > 1 else 1.0
-        return integrate_uniform(dt, input_at(t), x0, v0, tau, K, D)
-    fine = np.linspace(t[0], t[-1], _REFINE * (t.size - 1) + 1)
-    u = input_at(fine)
-    x, v = integrate_uniform(fine[1] - fine[0], u, x0, v0, tau, K, D)
-    x_of_t = CubicHermiteSpline(fine, x, v / tau, axis=0)
-    v_of_t = CubicHermiteSpline(fine, v, (u - K * x - D * v) / tau, axis=0)
-    return x_of_t(t), v_of_t(t)
+    grid, uniform = input_grid(t)
+    return integrate_on_grid(t, grid, uniform, input_at(grid), x0, v0, tau, K, D)

@@ -20,7 +20,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from . import persistence, scaling
-from .integrate import integrate, is_uniform
+from .integrate import input_grid, integrate_on_grid
 from .phase import phase
 from .validation import check_point, check_positive, check_time
 
@@ -105,32 +105,94 @@ class Primitive(ABC):
         x : ndarray, shape (T, d)
             Positions; with ``derivatives=True`` a tuple ``(x, xd, xdd)``.
         """
-        self._check_fitted()
-        t = check_time(t)
-        t = t - t[0]
-        d = self.n_dims_
-        x0 = self.x0_ if x0 is None else check_point(x0, d, "x0")
-        g = self.g_ if g is None else check_point(g, d, "g")
-        tau = self.tau_ if tau is None else check_positive(tau, "tau")
-        xd0 = self.xd0_ if xd0 is None else check_point(xd0, d, "xd0")
-        gain = self.gain(x0, g)
-
-        if forcing_values is not None and (not is_uniform(t) or forcing_values.shape != (t.size, d)):
+        plan = PreparedRollout(self, t, x0, g, tau, xd0)
+        if forcing_values is not None and (not plan.uniform or forcing_values.shape != (plan.t.size, plan.d)):
             raise ValueError(
-                f"forcing_values must have shape ({t.size}, {d}) on a uniform t, got {forcing_values.shape}"
+                f"forcing_values must have shape ({plan.t.size}, {plan.d}) on a uniform t, "
+                f"got {forcing_values.shape}"
             )
-
-        def input_at(times: np.ndarray) -> np.ndarray:
-            s = phase(times, tau, self.o)
-            f = self.forcing(s) if forcing_values is None else forcing_values
-            return self.K * g + scaling.goal_term(self.scaling, x0, g, self.K, s) + f @ gain.T
-
-        x, v = integrate(t, input_at, x0, tau * xd0, tau, self.K, self.D)
+        f = self.forcing(plan.s) if forcing_values is None else forcing_values
         if not derivatives:
-            return x
-        vdot = (input_at(t) - self.K * x - self.D * v) / tau
-        return x, v / tau, vdot / tau
+            return plan.positions(f)
+        # On a non-uniform t the input was evaluated on the finer grid; the acceleration needs it at t.
+        f_at_t = None if plan.uniform else self.forcing(phase(plan.t, plan.tau, self.o))
+        return plan.derivatives(f, f_at_t)
 
     def _check_fitted(self) -> None:
         if not hasattr(self, "x0_"):
             raise ValueError(f"this {type(self).__name__} is not fitted yet")
+
+
+class PreparedRollout:
+    """The part of a rollout of eq. (1) that does not depend on the forcing term.
+
+    Validates the arguments of :meth:`Primitive.rollout` and computes, once, the forcing gain
+    :math:`S`, the grid on which the input is needed (``t`` itself when uniform) with its phases
+    ``s``, and the forcing-free part :math:`K g + P(s)` of the input. A caller that integrates many
+    forcing terms under the same arguments (IDMP growth: one stop-criterion rollout per increment)
+    prepares once and calls :meth:`positions` per forcing term; every value is computed by the same
+    operations as in :meth:`Primitive.rollout`, so the results are the same bit for bit.
+
+    Parameters
+    ----------
+    primitive : Primitive
+        A fitted primitive: its ``K``, ``D``, ``o``, scaling and defaults are used (not its forcing
+        term, which the caller evaluates at :attr:`s`).
+    t, x0, g, tau, xd0
+        As for :meth:`Primitive.rollout`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        The validated sample times, from 0.
+    s : ndarray, shape (T',)
+        Phases at which the forcing term is needed, ``T' = T`` when :attr:`uniform`.
+    uniform : bool
+        Whether ``t`` is uniform (then :meth:`Primitive.rollout` also accepts ``forcing_values``).
+    """
+
+    def __init__(self, primitive: Primitive, t, x0=None, g=None, tau=None, xd0=None) -> None:
+        primitive._check_fitted()
+        t = check_time(t)
+        self.t = t - t[0]
+        self.d = d = primitive.n_dims_
+        self.x0 = primitive.x0_ if x0 is None else check_point(x0, d, "x0")
+        self.g = primitive.g_ if g is None else check_point(g, d, "g")
+        self.tau = primitive.tau_ if tau is None else check_positive(tau, "tau")
+        xd0 = primitive.xd0_ if xd0 is None else check_point(xd0, d, "xd0")
+        self.gain = primitive.gain(self.x0, self.g)
+        self.K, self.D, self.o, self.scaling = primitive.K, primitive.D, primitive.o, primitive.scaling
+        self.v0 = self.tau * xd0
+        self.grid, self.uniform = input_grid(self.t)
+        self.s = phase(self.grid, self.tau, self.o)
+        self._offset = self._forcing_free_input(self.s)
+
+    def _forcing_free_input(self, s: np.ndarray) -> np.ndarray:
+        """:math:`K g + P(s)`, to which :meth:`input` adds :math:`S f(s)`."""
+        return self.K * self.g + scaling.goal_term(self.scaling, self.x0, self.g, self.K, s)
+
+    def input(self, f: np.ndarray) -> np.ndarray:
+        """Input :math:`u = K g + P(s) + S f(s)` of eq. (1) on the grid, for the forcing term ``f`` there."""
+        return self._offset + f @ self.gain.T
+
+    def _integrate(self, u: np.ndarray, velocity: bool):
+        return integrate_on_grid(
+            self.t, self.grid, self.uniform, u, self.x0, self.v0, self.tau, self.K, self.D, velocity=velocity
+        )
+
+    def positions(self, f: np.ndarray) -> np.ndarray:
+        """Positions at :attr:`t`, shape (T, d), for the forcing term ``f`` at the phases :attr:`s`."""
+        return self._integrate(self.input(f), velocity=False)[0]
+
+    def derivatives(self, f: np.ndarray, f_at_t: np.ndarray | None = None):
+        """``(x, xd, xdd)`` at :attr:`t` for the forcing term ``f`` at the phases :attr:`s`.
+
+        A non-uniform ``t`` also needs ``f_at_t``, the forcing term at the phases of ``t`` itself
+        (on a uniform one that is ``f``).
+        """
+        u = self.input(f)
+        x, v = self._integrate(u, velocity=True)
+        if not self.uniform:
+            u = self._forcing_free_input(phase(self.t, self.tau, self.o)) + f_at_t @ self.gain.T
+        vdot = (u - self.K * x - self.D * v) / self.tau
+        return x, v / self.tau, vdot / self.tau

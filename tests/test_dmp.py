@@ -8,7 +8,9 @@ from scipy.integrate import solve_ivp
 
 from idmp import DMP, DegenerateGoalWarning, Placement, Scaling
 from idmp.basis import kernel_activations, normalized_features
+from idmp.integrate import integrate_uniform
 from idmp.phase import phase
+from idmp.primitive import PreparedRollout
 from idmp.scaling import rotation_between
 from idmp.validation import check_demos
 
@@ -199,6 +201,35 @@ def test_rollout_returns_consistent_derivatives():
     assert_allclose(
         ydd[5:-5], np.gradient(yd, fine, axis=0, edge_order=2)[5:-5], atol=1e-3 * np.abs(ydd).max()
     )
+
+
+@pytest.mark.parametrize("scaling", ["diagonal", "none", "rotation"])
+def test_a_prepared_rollout_is_the_rollout_bit_for_bit(scaling):
+    # IDMP growth prepares its stop-criterion rollouts once and integrates a new forcing term per
+    # increment; the pipeline's results depend on those being exactly the public rollout's.
+    t, x = curve()
+    dmp = DMP(12, scaling=scaling).fit(t, x)
+    irregular = np.sort(np.concatenate([t[:150], t[150::3]]))
+    for times in (t, irregular, 2.0 * t + 0.5):
+        args = dict(x0=x[0] + 0.01, g=x[-1] - 0.02, tau=1.7, xd0=np.array([0.1, -0.2]))
+        plan = PreparedRollout(dmp, times, **args)
+        assert plan.uniform == (times is not irregular)
+        assert_array_equal(plan.positions(dmp.forcing(plan.s)), dmp.rollout(times, **args))
+        y, yd, ydd = dmp.rollout(times, derivatives=True, **args)
+        assert_array_equal(y, dmp.rollout(times, **args))
+        f_at_t = None if plan.uniform else dmp.forcing(phase(plan.t, plan.tau, dmp.o))
+        for mine, public in zip(plan.derivatives(dmp.forcing(plan.s), f_at_t), (y, yd, ydd)):
+            assert_array_equal(mine, public)
+
+
+def test_position_only_integration_skips_the_velocity_filter_and_nothing_else():
+    u = np.random.default_rng(0).standard_normal((200, 2))
+    x, v = integrate_uniform(0.01, u, np.array([0.1, 0.2]), np.array([0.0, 1.0]), 1.5, 156.25, 25.0)
+    x_only, none = integrate_uniform(
+        0.01, u, np.array([0.1, 0.2]), np.array([0.0, 1.0]), 1.5, 156.25, 25.0, velocity=False
+    )
+    assert none is None
+    assert_array_equal(x_only, x)
 
 
 def test_save_and_load_round_trip(tmp_path):

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from idmp.greville import lstsq_append, pinv_append
+from idmp.greville import LstsqAppend, lstsq_append, pinv_append
 
 EPS = np.finfo(float).eps
 RTOL = 1e-8
@@ -405,3 +405,21 @@ def test_bad_rcond(rcond):
 def test_lstsq_append_bad_arguments(W, Y, match):
     with pytest.raises(ValueError, match=match):
         lstsq_append(_A, _Ap, W, Y, _a)
+
+
+def test_a_prepared_solver_is_lstsq_append_bit_for_bit_for_every_block():
+    # IDMP growth makes one solver for Psi and solves with a new block at every increment.
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((50, 5))
+    A_pinv = np.linalg.pinv(A)
+    solver = LstsqAppend(A, A_pinv)
+    for k in (1, 4, 9):
+        a = np.hstack([rng.standard_normal((50, k - 1)), A @ rng.standard_normal((5, 1))])
+        Y = rng.standard_normal((50, 2))
+        np.testing.assert_array_equal(
+            solver.solve(A_pinv @ Y, Y, a), lstsq_append(A, A_pinv, A_pinv @ Y, Y, a)
+        )
+    with pytest.raises(ValueError, match=r"a has shape \(5, 2\)"):
+        LstsqAppend(_A, _Ap).solve(np.ones((3, 2)), np.ones((6, 2)), np.ones((5, 2)))
+    with pytest.raises(ValueError, match="A_pinv contains non-finite"):
+        LstsqAppend(_A, np.full((3, 6), np.inf))

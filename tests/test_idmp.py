@@ -67,6 +67,35 @@ def test_growth_reduces_the_error_and_follows_algorithm_1(demo):
     assert_allclose(stopped.errors_, skill.errors_[: stopped.n_increments_ + 1])
 
 
+def test_the_stop_criterion_is_that_of_the_public_rollouts(demo):
+    # Growth rolls out with prepared, forcing-free parts and the forcing term on its own grid;
+    # errors_ must be what rolling out every transition state gives (to round-off: growth builds
+    # the nodes' activations a column at a time, a state all at once).
+    t, x, dmp = demo
+    x_new = target_with_bump(t, x)
+    skill = IDMP(dmp, max_increments=8).fit(t, x_new)
+    xd0 = np.gradient(x_new[:3], t[:3], axis=0, edge_order=2)[0]
+    for m in range(9):
+        rolled = skill.at(m).rollout(t, x0=x_new[0], g=x_new[-1], tau=t[-1], xd0=xd0)
+        assert skill.errors_[m] == pytest.approx(np.abs(rolled - x_new).sum(), rel=1e-12)
+
+
+def test_growth_on_a_non_uniform_time_grid(demo):
+    # A non-uniform grid is integrated on a finer uniform one, so the stop criterion evaluates each
+    # state's forcing term there instead of reusing the values at the samples.
+    t, x, dmp = demo
+    keep = np.r_[0:150, 150 : t.size : 2, t.size - 1]
+    t_irregular, x_irregular = t[np.unique(keep)], target_with_bump(t, x)[np.unique(keep)]
+    skill = IDMP(dmp, max_increments=6).fit(t_irregular, x_irregular)
+    xd0 = np.gradient(x_irregular[:3], t_irregular[:3], axis=0, edge_order=2)[0]
+    for m in (0, 3, 6):
+        rolled = skill.at(m).rollout(
+            t_irregular, x0=x_irregular[0], g=x_irregular[-1], tau=t_irregular[-1], xd0=xd0
+        )
+        assert skill.errors_[m] == pytest.approx(np.abs(rolled - x_irregular).sum(), rel=1e-12)
+    assert skill.errors_[-1] < skill.errors_[0]
+
+
 def test_the_grown_skill_reproduces_a_demonstration_better_than_the_dmp_it_grew_from(demo):
     t, x, dmp = demo
     skill = IDMP(dmp, max_increments=30).fit(t, x)
