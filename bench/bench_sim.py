@@ -2,8 +2,13 @@
 
 Prints
 1. pybullet's bare stepping speed for the arm (alone, and with the pen resting on the writing plane);
-2. the real-time factor (simulated s per wall s) of ``execute`` with the incremental adaptive NN
-   controller carrying a network of a few hundred centres (grown over several skills);
+2. the real-time factor (simulated s per wall s) of ``execute``'s loop with the incremental adaptive NN
+   controller carrying a network of a few hundred centres (grown over several skills), set against
+   bare stepping of the same arm (loop closed by its gear constraints, dry joint friction), pen resting
+   on the plane as in 1., measured in this process just before each run: that ratio is the target
+   (>= 0.6, PASS/FAIL); beside it the ratio to bare stepping along the run's own motion in its scene
+   (its torques replayed open loop, :mod:`pipeline.sim.replay`) and the ratio that the loop's pybullet
+   calls alone (no controller) reach, the ceiling of any controller;
 3. with a 20 % nominal-model error, on a letter-like and an obstacle-like path: Cartesian RMSE, worst
    joint error as a fraction of the envelope, envelope violations, for pd, computed_torque,
    adaptive_nn (fixed lattice) and incremental_nn;
@@ -44,11 +49,20 @@ from pipeline.sim import (
 from pipeline.sim.arm import GRAVITY
 from pipeline.sim.execute import resample
 from pipeline.sim.reference import letter_like, obstacle_like
+from pipeline.sim.replay import replay
 from pipeline.sim.scenes import TARGETS
+from pipeline.sim.world import commanded_plan, open_world
+
+TARGET_RATIO = 0.6  # loop RTF / bare-stepping RTF of the same arm, incremental_nn with ~300 centres
 
 
 def bare_rtf(with_plane: bool, steps: int = 5000, dt: float = 1e-3) -> float:
-    """Simulated seconds per wall second of ``stepSimulation`` alone for the arm (zero torque)."""
+    """Simulated seconds per wall second of ``stepSimulation`` alone for the arm (zero torque), with
+    ``with_plane`` the pen resting on the writing plane.
+
+    The arm is :class:`pipeline.sim.Arm`: the parallelogram's loop closed by its gear constraints, the
+    joints' dry friction in their motors, as ``execute`` steps it.
+    """
     geom = ArmGeometry.from_urdf()
     client = p.connect(p.DIRECT)
     try:
@@ -66,6 +80,77 @@ def bare_rtf(with_plane: bool, steps: int = 5000, dt: float = 1e-3) -> float:
         return steps * dt / (time.perf_counter() - t0)
     finally:
         p.disconnect(client)
+
+
+def pybullet_calls_rtf(
+    t: np.ndarray, x: np.ndarray, scene: WritingPlane, tau: np.ndarray, check_every: int = 10
+) -> float:
+    """RTF of the loop's pybullet calls alone, with a run's torques and no controller: per step the
+    state read, the contact query in the band, the torque command, the step; every ``check_every``
+    steps the collision (and clearance) queries.  No controller can make the loop faster than this."""
+    geom, placement = ArmGeometry.from_urdf(), Placement()
+    cp = commanded_plan(t, x, scene, placement, 1e-3, geom)
+    client, arm = open_world(scene, placement, 1e-3, 10, geom, cp.q[0], cp.qd[0])
+    try:
+        body, joints, mode = arm.body, tuple(arm.joints), p.TORQUE_CONTROL
+        read, command, step = p.getJointStates, p.setJointMotorControlArray, p.stepSimulation
+        unused, in_band = (0.0,) * 3, scene.contact_mask(cp.x_cmd).tolist()
+        torques = [tuple(r) for r in np.asarray(tau).tolist()]
+        obstacle = scene.obstacle is not None
+        t0 = time.perf_counter()
+        for k, tk in enumerate(torques):
+            (q0, v0, _, _), (q1, v1, _, _), (q2, v2, _, _) = read(body, joints, client)
+            if in_band[k]:
+                scene.tip_force()
+            command(body, joints, mode, unused, unused, tk, unused, unused, client)
+            step(client)
+            if k % check_every == 0:
+                scene.collisions()
+                if obstacle:
+                    scene.clearance()
+        return len(torques) * 1e-3 / (time.perf_counter() - t0)
+    finally:
+        p.disconnect(client)
+
+
+def loop_vs_bare(net: IncrementalRBF, gains: NNGains, repeats: int, model_error: float) -> None:
+    """Section 2: the loop's RTF against bare stepping of the same arm, interleaved run by run."""
+    print(
+        f"2. execute()'s loop, incremental_nn with {net.n_centres} centres, 1 kHz, {repeats} runs per path, "
+        "each right after a bare-stepping\n   measurement in this process; medians [min..max] over the "
+        "runs; ratio = the run's loop RTF / that bare RTF"
+    )
+    print(
+        f"   {'path':8s} | {'loop RTF':>18s} {'us/step':>7s} {'CPU RTF':>7s} | {'bare at rest':>12s} "
+        f"{'ratio':>16s} | {'same motion':>11s} {'ratio':>5s} | {'pybullet calls alone':>20s} {'ratio':>5s}"
+    )
+    verdicts = []
+    for name, (tc, xc), scene in (
+        ("letter", letter_like(2.0), WritingPlane),
+        ("obstacle", obstacle_like(1), lambda: ObstacleScene(n_blocks=1)),
+    ):
+        rows = []
+        for _ in range(repeats):
+            rest = bare_rtf(True, steps=2000)  # the arm + pen on the plane of section 1
+            ctrl = IncrementalNNController(gains=gains, network=net.copy())
+            r = execute(tc, xc, scene(), ctrl, progress=False, model_error=model_error)
+            motion = replay(tc, xc, scene(), r.tau).rtf
+            calls = pybullet_calls_rtf(tc, xc, scene(), r.tau)
+            rows.append((r.rtf, r.cpu_rtf, rest, r.rtf / rest, motion, r.rtf / motion, calls, calls / rest))
+        a = np.array(rows)
+        m, lo, hi = np.median(a, axis=0), a.min(axis=0), a.max(axis=0)
+        verdict = "PASS" if m[3] >= TARGET_RATIO else "FAIL"
+        verdicts.append(f"{name} {m[3]:.2f} {verdict}")
+        print(
+            f"   {name:8s} | {m[0]:5.1f} [{lo[0]:4.1f}..{hi[0]:4.1f}] {1e3 / m[0]:7.1f} {m[1]:7.1f} | "
+            f"{m[2]:12.1f} {m[3]:4.2f} [{lo[3]:.2f}..{hi[3]:.2f}] | {m[4]:11.1f} {m[5]:5.2f} | "
+            f"{m[6]:20.1f} {m[7]:5.2f}"
+        )
+    print(
+        f"   same motion: the run's torques replayed open loop (command + step); pybullet calls alone: the "
+        f"loop's\n   calls with those torques and no controller, the ceiling of any controller\n"
+        f"   target: loop RTF >= {TARGET_RATIO} x bare stepping at rest: {', '.join(verdicts)}"
+    )
 
 
 def grown_network(min_centres: int, gains: NNGains, placement: Placement) -> IncrementalRBF:
@@ -115,26 +200,7 @@ def main() -> None:
 
     gains = NNGains()
     net = grown_network(300, gains, placement)
-    t, x = letter_like(2.0)
-    print(
-        f"2. execute() with incremental_nn, {net.n_centres} centres, 1 kHz, {args.repeats} runs: "
-        "RTF wall median [min..max] | RTF per CPU-second of this process | bare RTF just before"
-    )
-    for name, (tc, xc), scene in (
-        ("letter (pen on the plane, force read every step)", letter_like(2.0), WritingPlane),
-        ("obstacle (1 block)", obstacle_like(1), lambda: ObstacleScene(n_blocks=1)),
-    ):
-        wall, cpu, bare = [], [], []
-        for _ in range(args.repeats):
-            bare.append(bare_rtf(True, steps=2000))
-            ctrl = IncrementalNNController(gains=gains, network=net.copy())
-            r = execute(tc, xc, scene(), ctrl, progress=False, model_error=args.model_error)
-            wall.append(r.rtf)
-            cpu.append(r.cpu_rtf)
-        print(
-            f"   {name:50s} {np.median(wall):5.1f} [{min(wall):.1f}..{max(wall):.1f}] | "
-            f"{np.median(cpu):5.1f} | {np.median(bare):5.1f}"
-        )
+    loop_vs_bare(net, gains, args.repeats, args.model_error)
 
     print(f"3. tracking with {args.model_error:.0%} nominal-model error")
     print(

@@ -30,7 +30,9 @@ from idmp.control import (
     tracking_summary,
     weight_rate,
 )
+from idmp.control._jit import HAVE_NUMBA
 from idmp.control.controllers import _nn_step, pack_plan_terms
+from idmp.control.kernels import nn_law, pd_law
 
 
 def test_envelope_shape_and_derivative():
@@ -201,6 +203,78 @@ def test_lazy_leakage_equals_dense_update_44():
         W = W + plan.dt * weight_rate(S, delta, W, ctrl.gamma_s, gains.k_s)
     ctrl.finish()
     assert_allclose(ctrl.network.weights, W, rtol=1e-9, atol=1e-15)
+
+
+class _DenseToyModel:
+    """Constant dense ``M``, ``C`` and ``G`` for ``n`` joints: every term of law (32) is non-zero."""
+
+    def __init__(self, n, seed=5):
+        rng = np.random.default_rng(seed)
+        A = rng.normal(size=(n, n)) * 1e-2
+        self.M, self.C, self.g = (
+            A @ A.T + 1e-3 * np.eye(n),
+            rng.normal(size=(n, n)) * 1e-3,
+            rng.normal(size=n),
+        )
+
+    def terms(self, q, qd):
+        T = len(q)
+        return (
+            np.broadcast_to(self.M, (T,) + self.M.shape),
+            np.broadcast_to(self.C, (T,) + self.C.shape),
+            np.broadcast_to(self.g, (T, len(self.g))),
+        )
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="the claim is about the compiled kernels")
+@pytest.mark.parametrize("n, s_min", [(3, 1e-6), (3, 0.0), (2, 1e-6)])
+def test_compiled_nn_law_is_nn_step_bit_for_bit(n, s_min):
+    """The fused loop's NN law (scalar loops, no temporaries) returns nn_step's torques and leaves its
+    weights and leakage scale, bit for bit, step after step: rows with padding, without, n != 3."""
+    T = 80
+    plan, model = _toy_plan(T, n), _DenseToyModel(n)
+    gains = NNGains(s_min=s_min, widths=[0.002] * n + [0.01] * n)  # many centres, few active per step
+    ctrl = IncrementalNNController(gains=gains)
+    ctrl.prepare(plan, model)
+    rng = np.random.default_rng(7)
+    ctrl.network.weights[:] = rng.normal(scale=0.05, size=ctrl.network.weights.shape)
+    ctrl.prepare(plan, model)  # picks up the weights
+    kind, (P, SI, SN, SV, U, c, p) = ctrl.compiled_law()
+    assert kind == "nn" and ((SN < SI.shape[1]).any() if s_min else (SN == SI.shape[1]).all())
+    U1, c1, U2, c2, tau2 = U.copy(), c.copy(), U.copy(), c.copy(), np.empty(n)
+    for k in range(T):
+        q, qd = plan.q[k] + rng.normal(scale=2e-3, size=n), plan.qd[k] + rng.normal(scale=2e-2, size=n)
+        te = rng.normal(scale=1e-2, size=n) if k % 3 else np.zeros(n)
+        tau1 = nn_step(k, q, qd, te, P, SI, SV, U1, c1, p)
+        nn_law(k, q, qd, te, P, SI, SN, SV, U2, c2, p, tau2)
+        assert_array_equal(tau2, tau1)
+        assert_array_equal(U2, U1)
+        assert_array_equal(c2, c1)
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="the claim is about the compiled kernels")
+@pytest.mark.parametrize("kp, kd", [(3.0, 0.1), ([3.0, 2.0, 1.0], [0.1, 0.2, 0.05])])
+def test_compiled_pd_law_is_pd_torque_bit_for_bit(kp, kd):
+    plan, model = _toy_plan(), _DenseToyModel(3)
+    ctrl = PDController(kp, kd)
+    ctrl.prepare(plan, model)
+    kind, arrays = ctrl.compiled_law()
+    rng, tau = np.random.default_rng(8), np.empty(3)
+    for k in range(len(plan.t)):
+        q, qd, te = plan.q[k] + rng.normal(scale=1e-3, size=3), rng.normal(size=3), rng.normal(size=3)
+        pd_law(k, q, qd, te, *arrays, tau)
+        assert_array_equal(tau, ctrl.torque(k, q, qd, te))
+
+
+def test_a_subclass_with_its_own_torque_is_not_fused():
+    class Tweaked(PDController):
+        def torque(self, k, q, qd, tau_e_hat):
+            return 2.0 * super().torque(k, q, qd, tau_e_hat)
+
+    plan, model = _toy_plan(), _DenseToyModel(3)
+    for ctrl, fused in ((PDController(), True), (Tweaked(), False), (IncrementalNNController(), True)):
+        ctrl.prepare(plan, model)
+        assert (ctrl.compiled_law() is not None) == fused
 
 
 def test_pack_plan_terms_layout():

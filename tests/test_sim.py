@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 import pytest
-from numpy.testing import assert_allclose
+from numpy.testing import assert_allclose, assert_array_equal
 
+import pipeline.sim.loop as loop
 from idmp.control import ComputedTorqueController, Envelope, IncrementalNNController, PDController
+from idmp.control._jit import HAVE_NUMBA
 from pipeline.sim import (
     Arm,
     ArmGeometry,
@@ -23,6 +25,7 @@ from pipeline.sim import (
     nominal_model,
 )
 from pipeline.sim.reference import letter_like, minimum_jerk, obstacle_like
+from pipeline.sim.replay import replay
 
 GEOM = ArmGeometry.from_urdf()
 
@@ -422,3 +425,67 @@ def test_incremental_nn_beats_pd_and_computed_torque_with_model_error(case):
     assert nn.metrics["cartesian_rmse"] < 0.5 * min(
         runs["pd"].metrics["cartesian_rmse"], runs["computed_torque"].metrics["cartesian_rmse"]
     )
+
+
+class _UnfusedNN(IncrementalNNController):
+    def compiled_law(self):
+        return None  # execute calls torque() at every step
+
+
+class _UnfusedPD(PDController):
+    def compiled_law(self):
+        return None
+
+
+_LOGGED = ("t", "x_exec", "q", "e", "tau", "contact_force", "clearance", "lower", "upper")
+
+
+@pytest.mark.parametrize(
+    "case, fused, unfused, options",
+    [
+        ("letter", IncrementalNNController, _UnfusedNN, {"q0_offset": [0.01, -0.01, 0.01], "tau_max": 0.15}),
+        ("obstacle", IncrementalNNController, _UnfusedNN, {}),
+        ("letter", PDController, _UnfusedPD, {"tau_max": 0.1}),
+        (
+            "letter",
+            lambda: PDController(kp=3.0, kd=-0.5),
+            lambda: _UnfusedPD(kp=3.0, kd=-0.5),
+            {},
+        ),  # diverges
+        ("letter", lambda: PDController(kp=0.3), lambda: _UnfusedPD(kp=0.3), {"stop_on_violation": True}),
+    ],
+)
+def test_the_fused_loop_logs_what_the_per_step_torque_loop_logs(case, fused, unfused, options, monkeypatch):
+    """One compiled call per step (force estimate, law, saturation, log, checks) changes nothing: the
+    run equals, bit for bit, the loop around ``torque()`` -- saturated, stopped early, diverged."""
+    calls = []
+    fused_loop = loop._fused_loop
+    monkeypatch.setattr(loop, "_fused_loop", lambda *a, **k: calls.append(1) or fused_loop(*a, **k))
+    (t, x), scene = (
+        (letter_like(0.8), WritingPlane)
+        if case == "letter"
+        else (obstacle_like(1, duration=1.0), ObstacleScene)
+    )
+    a = execute(t, x, scene(), fused(), progress=False, **options)
+    b = execute(t, x, scene(), unfused(), progress=False, **options)
+    assert calls == ([1] if HAVE_NUMBA else [])  # without numba both run the torque() loop
+    for name in _LOGGED:
+        assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    for name in ("completed", "diverged", "violated", "violation_time", "collisions", "min_clearance"):
+        assert getattr(a, name) == getattr(b, name), name
+    assert a.metrics.keys() == b.metrics.keys()
+    assert all(repr(a.metrics[m]) == repr(b.metrics[m]) for m in a.metrics)
+    if a.network is not None:
+        assert_array_equal(a.network.weights, b.network.weights)
+    assert a.completed or a.diverged or options.get("stop_on_violation")
+
+
+def test_replaying_a_runs_torques_retraces_it_bit_for_bit():
+    """The bare stepping the benchmark sets the loop against is the run's own motion: pybullet is
+    deterministic, and the loop's state and contact reads change nothing in it."""
+    t, x = letter_like(0.8)
+    offset = np.array([0.004, -0.004, 0.004])
+    r = execute(t, x, WritingPlane(), IncrementalNNController(), q0_offset=offset, progress=False)
+    rp = replay(t, x, WritingPlane(), r.tau, q0_offset=offset, record=True)
+    assert_array_equal(rp.q, r.q)
+    assert rp.rtf > 0

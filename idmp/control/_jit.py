@@ -24,10 +24,20 @@ except ImportError:  # pragma: no cover
     HAVE_NUMBA = False
 
 
-def maybe_njit(fn: F) -> F:
-    """``numba.njit(cache=True)(fn)`` when numba is available, else ``fn`` itself."""
+def maybe_njit(fn: F | None = None, *, error_model: str = "python", cache: bool = True) -> F:
+    """``numba.njit(cache=cache, error_model=error_model)(fn)`` when numba is available, else ``fn``
+    itself; without ``fn``, the decorator.
+
+    ``error_model="numpy"`` makes a scalar division by zero give ``inf``/``nan`` as numpy's array
+    arithmetic does (numba's default raises ``ZeroDivisionError``), for kernels that must behave like
+    the array code they replace.  ``cache=False`` for a kernel that calls compiled functions of other
+    modules: numba's disk cache is keyed on the kernel's own source file only, so a cached caller would
+    keep running a callee's old code after the callee's module changes.
+    """
+    if fn is None:
+        return lambda f: maybe_njit(f, error_model=error_model, cache=cache)  # type: ignore[return-value]
     if HAVE_NUMBA:
-        return numba.njit(cache=True)(fn)
+        return numba.njit(cache=cache, error_model=error_model)(fn)
     return fn
 
 
@@ -36,10 +46,12 @@ def specialised(fn: Callable, *example_args) -> Callable:
 
     Calling it skips numba's dispatcher (type inference of every argument on every call, about half
     the cost of a small kernel call).  The caller must then pass exactly those types (dtype, number
-    of dimensions, C-contiguous layout).  Without numba, ``fn`` itself.
+    of dimensions, C-contiguous layout).  ``fn`` is compiled (or loaded from numba's cache) for them,
+    not run: the examples are left untouched.  Without numba, ``fn`` itself.
     """
     if not HAVE_NUMBA or not hasattr(fn, "overloads"):
         return fn
-    fn(*example_args)  # compile for these types if not done yet
     sig = tuple(numba.typeof(a) for a in example_args)
+    if sig not in fn.overloads:
+        fn.compile(sig)
     return fn.overloads[sig].entry_point

@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike
 from idmp.control._jit import maybe_njit, specialised
 from idmp.control.envelope import Envelope, barrier_core
 from idmp.control.gains import NNGains
+from idmp.control.kernels import CompiledLaw
 from idmp.control.rbf import IncrementalRBF
 
 
@@ -238,6 +239,12 @@ class Controller(ABC):
     def finish(self) -> None:  # noqa: B027  (an optional hook: most controllers have nothing to publish)
         """Called after the last step (learning controllers publish their state here)."""
 
+    def compiled_law(self) -> CompiledLaw | None:
+        """After :meth:`prepare`: the law as a compiled kernel of :mod:`idmp.control.kernels` and its
+        arrays, for a loop that fuses it with the plant's I/O (bit for bit :meth:`torque`); ``None``
+        where :meth:`torque` must be called (e.g. a law that queries a model at the measured state)."""
+        return None
+
 
 class PDController(Controller):
     """PD on the joint error with nominal gravity feed-forward.
@@ -266,6 +273,14 @@ class PDController(Controller):
 
     def torque(self, k, q, qd, tau_e_hat):
         return pd_torque(self.plan.q[k] - q, self.plan.qd[k] - qd, self.kp, self.kd, self._g[k]) - tau_e_hat
+
+    def compiled_law(self) -> CompiledLaw | None:
+        if type(self).torque is not PDController.torque:  # a subclass with a law of its own
+            return None
+        n = self.plan.q.shape[1]
+        D = np.ascontiguousarray(np.hstack([self.plan.q, self.plan.qd, self._g]), dtype=float)
+        g = np.concatenate([np.broadcast_to(self.kp, (n,)), np.broadcast_to(self.kd, (n,))]).astype(float)
+        return CompiledLaw("pd", (D, g))
 
 
 class ComputedTorqueController(Controller):
@@ -355,6 +370,7 @@ class AdaptiveNNController(Controller):
         )
         S = self.network.features(plan.z)
         self._SI, self._SV = active_features(S, g.s_min)
+        self._SN = (self._SI < self.network.n_centres).sum(axis=1)  # active centres per step
         energy = float(np.mean(np.sum(S**2, axis=1))) if g.normalise_gamma else 1.0
         self.gamma_s = g.gamma / max(energy, 1e-12)
         vec = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (n,))  # noqa: E731
@@ -404,6 +420,11 @@ class AdaptiveNNController(Controller):
             self._c,
             self._p,
         )
+
+    def compiled_law(self) -> CompiledLaw | None:
+        if type(self).torque is not AdaptiveNNController.torque:  # a subclass with a law of its own
+            return None
+        return CompiledLaw("nn", (self._P, self._SI, self._SN, self._SV, self._U, self._c, self._p))
 
 
 class IncrementalNNController(AdaptiveNNController):

@@ -1,37 +1,32 @@
 """Execute a planned pen-tip path on the simulated arm under torque control at 1 kHz.
 
-The loop does as little as possible per step: one state read, the controller's (compiled) step, one
-torque command, one physics step, and -- only where the plan is near the plane -- one contact query.
-Everything that depends on the plan alone (inverse kinematics, the nominal model's ``M, C, G`` at
-``q_d``, the RBF features along the plan) is computed before the loop; the executed Cartesian path
-comes from the logged joint angles afterwards (vectorised forward kinematics).
+The loop (:mod:`pipeline.sim.loop`) does as little as possible per step: the pybullet calls (one state
+read, one contact query only where the plan is near the plane, one torque command, one physics step)
+and one compiled kernel call (force estimate, control law, saturation, log, checks).  Everything that
+depends on the plan alone (inverse kinematics, the nominal model's ``M, C, G`` at ``q_d``, the
+envelope, the RBF features along the plan and their active sets) is computed before the loop; the
+executed Cartesian path comes from the logged joint angles afterwards (vectorised forward kinematics).
 """
 
 from __future__ import annotations
 
-import gc
-import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
-from scipy.interpolate import CubicSpline
 
 from idmp.control.controllers import Controller, DynamicsModel, Plan
 from idmp.control.envelope import Envelope
 from idmp.control.rbf import IncrementalRBF
 from idmp.control.tracking_metrics import cartesian_rmse, outside_envelope, tracking_summary
-from pipeline.sim.arm import GRAVITY, Arm, nominal_model
-from pipeline.sim.kinematics import (
-    ArmGeometry,
-    UnreachableError,
-    forward,
-    jacobian_transpose_kernel,
-    joint_plan,
-)
+from pipeline.sim.arm import nominal_model
+from pipeline.sim.kinematics import ArmGeometry, forward
+from pipeline.sim.loop import run_loop
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import WritingPlane
+from pipeline.sim.world import commanded_plan, open_world, resample
+
+__all__ = ["SimResult", "execute", "resample"]  # resample: re-exported from pipeline.sim.world
 
 
 @dataclass
@@ -103,16 +98,6 @@ class SimResult:
     metrics: dict = field(default_factory=dict)
 
 
-def resample(
-    t: np.ndarray, x: np.ndarray, dt: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Cubic-spline resampling of a plan onto a uniform ``dt`` grid, with its two derivatives."""
-    t = np.asarray(t, dtype=float)
-    spline = CubicSpline(t, np.asarray(x, dtype=float), axis=0)
-    tt = t[0] + np.arange(int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1) * dt
-    return tt, spline(tt), spline(tt, 1), spline(tt, 2)
-
-
 def execute(
     t: np.ndarray,
     x_plan: np.ndarray,
@@ -180,41 +165,21 @@ def execute(
         If a planned point is out of the arm's reach (before anything is simulated).
     """
     geom = ArmGeometry.from_urdf()
-    tt, x_task, xd_task, xdd_task = resample(t, x_plan, dt)
-    x_cmd = scene.command(x_task)
-    try:
-        q_d, qd_d, qdd_d = joint_plan(
-            tt,
-            placement.to_world(x_cmd),
-            geom,
-            xd=placement.vector_to_world(xd_task),
-            xdd=placement.vector_to_world(xdd_task),
-        )
-    except UnreachableError as err:  # say it in the caller's frame and time too
-        raise UnreachableError(
-            f"plan sample {err.index} (t = {tt[err.index]:.3f} s, task-frame point "
-            f"{np.round(x_cmd[err.index], 5).tolist()} m) is unreachable: {err}",
-            err.index,
-            err.point,
-        ) from None
+    cp = commanded_plan(t, x_plan, scene, placement, dt, geom)
+    tt, x_task, x_cmd, q_d = cp.t, cp.x_task, cp.x_cmd, cp.q
     contact = scene.contact_mask(x_cmd)
-    plan = Plan(tt, q_d, qd_d, qdd_d)
+    plan = Plan(tt, q_d, cp.qd, cp.qdd)
     envelope = envelope or getattr(controller, "envelope", None) or Envelope()
     lower, upper = (np.broadcast_to(b, q_d.shape) for b in envelope.bounds(tt - tt[0]))
 
     own_model = model is None
     model = nominal_model(model_error, model_seed) if own_model else model
-    client = p.connect(p.DIRECT)
+    q0 = q_d[0] - (np.zeros(3) if q0_offset is None else np.asarray(q0_offset, dtype=float))
+    client = None
     try:
-        p.setGravity(*GRAVITY, physicsClientId=client)
-        p.setTimeStep(dt, physicsClientId=client)
-        p.setPhysicsEngineParameter(numSolverIterations=solver_iterations, physicsClientId=client)
-        arm = Arm(client)
-        scene.build(client, arm.body, arm.tip_link, geom.tip_radius, placement)
-        q0 = q_d[0] - (np.zeros(3) if q0_offset is None else np.asarray(q0_offset, dtype=float))
-        arm.reset(q0, qd_d[0])
+        client, arm = open_world(scene, placement, dt, solver_iterations, geom, q0, cp.qd[0])
         controller.prepare(plan, model)
-        log = _run_loop(
+        log = run_loop(
             client,
             arm,
             scene,
@@ -232,7 +197,8 @@ def execute(
         )
         controller.finish()
     finally:
-        p.disconnect(client)
+        if client is not None:
+            p.disconnect(client)
         if own_model:
             model.close()
 
@@ -275,102 +241,3 @@ def execute(
         cpu_rtf=sim_time / log["cpu"] if log["cpu"] > 0 else float("inf"),
         metrics=metrics,
     )
-
-
-def _run_loop(
-    client: int,
-    arm: Arm,
-    scene: WritingPlane,
-    controller: Controller,
-    plan: Plan,
-    contact: np.ndarray,
-    geom: ArmGeometry,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    *,
-    tau_max: float,
-    stop_on_violation: bool,
-    max_error: float,
-    check_every: int,
-    progress: bool,
-) -> dict:
-    """The 1 kHz loop; returns the logs (only the first ``n`` rows are valid)."""
-    T = len(plan.t)
-    # appends to lists are cheaper than numpy item assignment in the loop; arrays are built after it
-    Q: list[np.ndarray] = []
-    TAU: list[list[float]] = []
-    FORCE: list[tuple[int, tuple[float, float, float]]] = []
-    zero = np.zeros(3)
-    clearance: list[tuple[float, float]] = []
-    collisions = 0
-    diverged = False
-    has_obstacle = scene.obstacle is not None
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=T, desc=f"sim {getattr(controller, 'name', '')}", unit="step", leave=False)
-    step, torque, state, apply = p.stepSimulation, controller.torque, arm.state, arm.apply
-    jtf, gain = jacobian_transpose_kernel, scene.estimate_gain
-    lengths = np.array([geom.l1, geom.l2, geom.lp])
-    jtf(np.zeros(3), (0.0, 0.0, 1.0), 1.0, lengths)  # compile before the clock starts
-    in_band = contact.tolist()  # list indexing is cheaper than numpy's in the loop
-    lo_sat, hi_sat = -float(tau_max), float(tau_max)
-    gc_was_enabled = gc.isenabled()
-    gc.disable()  # the loop allocates only short-lived objects; collector passes are pure jitter
-    wall0, cpu0 = time.perf_counter(), time.process_time()
-    try:
-        for k in range(T):
-            q, qd = state()
-            if in_band[k]:
-                f = scene.tip_force()  # from the last step: a one-sample-delayed force sensor
-                FORCE.append((k, f))
-                tau_e_hat = jtf(q, f, gain, lengths) if (f[0] or f[1] or f[2]) else zero
-            else:
-                tau_e_hat = zero
-            tau = torque(k, q, qd, tau_e_hat).tolist()
-            if max(tau) > hi_sat or min(tau) < lo_sat:  # saturate only when needed: the rare case
-                tau = [min(max(v, lo_sat), hi_sat) for v in tau]
-            apply(tau)
-            step(physicsClientId=client)
-            Q.append(q)
-            TAU.append(tau)
-            if k % check_every == 0:
-                e = plan.q[k] - q
-                # written so that NaN fails the test too
-                if not (float(np.max(np.abs(e))) <= max_error and math.isfinite(sum(tau))):
-                    diverged = True
-                    break
-                if stop_on_violation and np.any((e <= lower[k]) | (e >= upper[k])):
-                    break
-                collisions += scene.collisions() > 0
-                if has_obstacle:
-                    clearance.append((float(plan.t[k]), scene.clearance()))
-                if bar is not None and k % (100 * check_every) == 0:
-                    bar.update(k - bar.n)
-    finally:
-        wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
-        if gc_was_enabled:
-            gc.enable()
-    n = len(Q)
-    if bar is not None:
-        bar.update(n - bar.n)
-        bar.close()
-    q_log, tau_log = np.array(Q).reshape(-1, 3), np.array(TAU).reshape(-1, 3)
-    if diverged:  # keep the samples before the first non-finite one, and drop the breaking sample
-        bad = ~(np.isfinite(q_log).all(axis=1) & np.isfinite(tau_log).all(axis=1))
-        n = int(np.argmax(bad)) if bad.any() else max(n - 1, 0)
-    force = np.zeros((T, 3))
-    for k, f in FORCE:
-        force[k] = f
-    return {
-        "n": n,
-        "q": q_log[:n],
-        "tau": tau_log[:n],
-        "force": force,
-        "clearance": clearance,
-        "collisions": collisions,
-        "diverged": diverged,
-        "wall": wall,
-        "cpu": cpu,
-    }

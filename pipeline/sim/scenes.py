@@ -108,11 +108,10 @@ class WritingPlane:
     def tip_force(self) -> tuple[float, float, float]:
         """Force of the plane on the pen tip (world frame, N), from the last step's contacts."""
         fx = fy = fz = 0.0  # scalar sums: this runs every step while writing
-        for c in p.getContactPoints(self.arm, self.table, self.tip_link, -1, physicsClientId=self.client):
+        # positional client id: pybullet's keyword parsing costs more than the query's Python side
+        for c in p.getContactPoints(self.arm, self.table, self.tip_link, -1, self.client):
             # contactNormalOnB points from the table (B) to the pen (A); friction directions as given
-            (nx, ny, nz), fn = c[7], c[9]
-            (ax, ay, az), fa = c[11], c[10]
-            (bx, by, bz), fb = c[13], c[12]
+            _, _, _, _, _, _, _, (nx, ny, nz), _, fn, fa, (ax, ay, az), fb, (bx, by, bz) = c
             fx += fn * nx + fa * ax + fb * bx
             fy += fn * ny + fa * ay + fb * by
             fz += fn * nz + fa * az + fb * bz
