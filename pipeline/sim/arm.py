@@ -214,10 +214,31 @@ class RigidBodyModel:
         """
         q = np.atleast_2d(q)
         qd = np.atleast_2d(qd)
-        M = np.stack([self.mass_matrix(qi) for qi in q])
-        C = np.stack([self.coriolis_matrix(qi, vi) for qi, vi in zip(q, qd)])
-        G = np.stack([self.gravity(qi) for qi in q])
-        return M, C, G
+        st, body, client = self.structure, self.body, self.client
+        # The same pybullet calls and products as mass_matrix, coriolis_matrix and gravity, sample by
+        # sample (so the same bits), with what they share computed once: a sample's tree positions
+        # and the zero velocity and acceleration.
+        zero = st.tree_velocities(np.zeros(self.n))
+        eye = np.eye(self.n)
+
+        def inverse_dynamics(positions: list[float], velocities: list[float]) -> np.ndarray:
+            tau = p.calculateInverseDynamics(body, positions, velocities, zero, physicsClientId=client)
+            return st.S.T @ np.array(tau)
+
+        M, C, G = [], [], []
+        for qi, vi in zip(q, qd):
+            positions = st.tree_positions(qi)
+            mass = np.array(p.calculateMassMatrix(body, positions, physicsClientId=client))
+            M.append(st.S.T @ mass @ st.S)
+            vi = np.asarray(vi, dtype=float)
+            cols = [
+                inverse_dynamics(positions, st.tree_velocities(vi + ek))
+                - inverse_dynamics(positions, st.tree_velocities(vi - ek))
+                for ek in eye
+            ]
+            C.append(np.stack(cols, axis=1) / 4.0)
+            G.append(inverse_dynamics(positions, zero))
+        return np.stack(M), np.stack(C), np.stack(G)
 
 
 def perturbed_urdf(
