@@ -26,8 +26,13 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/lint-imports
 
+# Every benchmark, each printing its figures against their peer or target (about 15 minutes on 2 cores).
 bench: $(STAMP)
 	$(PY) bench/bench_lasa.py
+	$(PY) bench/bench_growth.py
+	$(PY) bench/bench_sim.py
+	$(PY) bench/bench_speed.py
+	$(PY) bench/bench_pipeline.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache

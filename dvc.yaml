@@ -151,6 +151,7 @@ stages:
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/model_factory.py
+    - pipeline/parallel.py
     - pipeline/preprocess.py
     - pipeline/progress.py
     - pipeline/recording.py
@@ -174,6 +175,7 @@ stages:
     - idmp/control/controllers.py
     - idmp/control/envelope.py
     - idmp/control/gains.py
+    - idmp/control/kernels.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
@@ -200,6 +202,7 @@ stages:
     - pipeline/logs/haptic_log.py
     - pipeline/model_factory.py
     - pipeline/obstacle_geometry.py
+    - pipeline/parallel.py
     - pipeline/preprocess.py
     - pipeline/progress.py
     - pipeline/recording.py
@@ -208,11 +211,14 @@ stages:
     - pipeline/sim/arm.py
     - pipeline/sim/execute.py
     - pipeline/sim/kinematics.py
+    - pipeline/sim/loop.py
+    - pipeline/sim/loop_kernel.py
     - pipeline/sim/phantom.urdf
     - pipeline/sim/placement.py
     - pipeline/sim/plan_cache.py
     - pipeline/sim/scenes.py
     - pipeline/sim/structure.py
+    - pipeline/sim/world.py
     - pipeline/stages/__init__.py
     - pipeline/stages/simulate.py
     params:
@@ -234,6 +240,7 @@ stages:
     - idmp/control/controllers.py
     - idmp/control/envelope.py
     - idmp/control/gains.py
+    - idmp/control/kernels.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
@@ -265,17 +272,22 @@ stages:
     - pipeline/logs/haptic_log.py
     - pipeline/model_factory.py
     - pipeline/obstacle_geometry.py
+    - pipeline/parallel.py
     - pipeline/preprocess.py
+    - pipeline/progress.py
     - pipeline/segment.py
     - pipeline/sim/__init__.py
     - pipeline/sim/arm.py
     - pipeline/sim/execute.py
     - pipeline/sim/kinematics.py
+    - pipeline/sim/loop.py
+    - pipeline/sim/loop_kernel.py
     - pipeline/sim/phantom.urdf
     - pipeline/sim/placement.py
     - pipeline/sim/scenes.py
     - pipeline/sim/scoring.py
     - pipeline/sim/structure.py
+    - pipeline/sim/world.py
     - pipeline/stages/__init__.py
     - pipeline/stages/score.py
     outs:
@@ -300,6 +312,7 @@ stages:
     - idmp/control/controllers.py
     - idmp/control/envelope.py
     - idmp/control/gains.py
+    - idmp/control/kernels.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py

@@ -6,6 +6,7 @@ adopt: true
 record: true
 progress: true
 threads: 1
+jobs: null
 exp:
   name: quick
   kind: self

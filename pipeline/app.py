@@ -24,6 +24,7 @@ from pipeline import artifacts, config, recording, registry
 from pipeline.contracts import report as report_contract
 from pipeline.contracts import scores
 from pipeline.errors import DataError
+from pipeline.parallel import effective_jobs
 from pipeline.report.markdown import relocate
 from pipeline.rundir import MissingInputError, RunDir, stage_keys
 
@@ -65,12 +66,22 @@ def publish_results(rd: RunDir) -> None:
     artifacts.save_text(dst, relocate(text, "report/"))
 
 
-def execute(cfg: DictConfig, run_path: Path, recording_id: str, search: list[Path]) -> list[str]:
-    """Run the selected stages in ``run_path``; always rebuild the recording of what is complete."""
+def execute(
+    cfg: DictConfig, run_path: Path, recording_id: str, search: list[Path], *, in_parallel_sweep: bool = False
+) -> list[str]:
+    """Run the selected stages in ``run_path``; always rebuild the recording of what is complete.
+
+    The stages run their cases in ``jobs`` processes (:func:`pipeline.parallel.effective_jobs`: one
+    inside a sweep whose launcher runs the variants in parallel).
+    """
     try:
         names = registry.select(
             OmegaConf.to_object(cfg.stage) if OmegaConf.is_config(cfg.stage) else cfg.stage
         )
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    try:
+        jobs = effective_jobs(cfg.jobs, in_parallel_sweep=in_parallel_sweep)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     rd = RunDir(run_path, registry.specs(), stage_keys(cfg, registry.specs()))
@@ -81,7 +92,7 @@ def execute(cfg: DictConfig, run_path: Path, recording_id: str, search: list[Pat
             for need, source in rd.ensure_inputs(name, search):
                 log.info("%s: adopted up-to-date artifacts of %s from %s", name, need, source)
             started = time.time()
-            registry.run_stage(registry.BY_NAME[name], rd, cfg, bool(cfg.progress))
+            registry.run_stage(registry.BY_NAME[name], rd, cfg, bool(cfg.progress), jobs)
             log.info("%s: done in %.2f s", name, time.time() - started)
     finally:
         publish_results(rd)
@@ -114,8 +125,12 @@ def main(cfg: DictConfig) -> None:
         if multirun and cfg.run_dir:
             raise ConfigError("run_dir fixes one directory; a sweep needs one per variant: drop run_dir")
         run_path = Path(cfg.run_dir) if cfg.run_dir else Path(hc.runtime.output_dir)
+        # The basic launcher runs a sweep's variants one after the other; any other runs them at once.
+        parallel_sweep = multirun and not str(hc.launcher._target_).endswith("BasicLauncher")
         with threadpool_limits(limits=cfg.threads):
-            execute(cfg, run_path, str(run_path), search_roots(cfg, run_path))
+            execute(
+                cfg, run_path, str(run_path), search_roots(cfg, run_path), in_parallel_sweep=parallel_sweep
+            )
     except (MissingInputError, DataError, ConfigError) as exc:
         if multirun:
             raise  # the launcher reports the failed variant

@@ -308,6 +308,9 @@ class Config:
     # spin; one thread per process is as fast and leaves the cores to the variants of a sweep.
     # null keeps the libraries' default.
     threads: int | None = 1
+    # Worker processes a stage runs its independent cases in (simulate, grow_idmp, score); null: every
+    # core, but one inside a sweep whose launcher runs variants in parallel.  Results do not depend on it.
+    jobs: int | None = None
     exp: ExperimentConfig = field(default_factory=ExperimentConfig)
     data: DataConfig = field(default_factory=DataConfig)
     align: AlignConfig = field(default_factory=AlignConfig)

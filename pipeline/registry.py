@@ -97,7 +97,7 @@ def select(stage: str | Sequence[str]) -> list[str]:
     return [s for s in NAMES if s in wanted]
 
 
-def run_stage(stage: Stage, run_dir: RunDir, cfg: DictConfig, progress: bool) -> list[Path]:
+def run_stage(stage: Stage, run_dir: RunDir, cfg: DictConfig, progress: bool, jobs: int = 1) -> list[Path]:
     """Run one stage inside ``run_dir``: invalidate, compute, and mark complete last."""
     started = time.time()
     # Only the declared needs: reading anything else is a bug the KeyError shows.
@@ -105,7 +105,7 @@ def run_stage(stage: Stage, run_dir: RunDir, cfg: DictConfig, progress: bool) ->
     out = run_dir.begin(stage.name)
     if inputs:
         log.info("%s: reading the artifacts of %s in %s", stage.name, ", ".join(inputs), run_dir.path)
-    outputs = stage.module.run(StageContext(stage.name, cfg, out, inputs, progress))
+    outputs = stage.module.run(StageContext(stage.name, cfg, out, inputs, progress, jobs))
     run_dir.finish(stage.name, started, outputs)
     names = [str(p.relative_to(out)) for p in outputs]
     listed = ", ".join(names) if len(names) <= 6 else f"{', '.join(names[:3])}, ... ({len(names)} files)"

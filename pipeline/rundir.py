@@ -53,6 +53,7 @@ NON_RESULT_KEYS = (
     "record",
     "progress",
     "threads",
+    "jobs",
 )
 _MAX_NAME = 80
 

@@ -24,6 +24,8 @@ class StageContext:
         Output directory of every stage this one needs, by stage name.
     progress : bool
         Whether to show progress bars.
+    jobs : int
+        Worker processes the stage may run its independent cases in (:mod:`pipeline.parallel`).
     """
 
     name: str
@@ -31,6 +33,7 @@ class StageContext:
     out: Path
     inputs: dict[str, Path]
     progress: bool = True
+    jobs: int = 1
 
     def input(self, stage: str) -> Path:
         """The output directory of a stage this one needs (a KeyError names an undeclared need)."""

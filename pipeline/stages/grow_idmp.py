@@ -34,10 +34,11 @@ from pipeline import artifacts
 from pipeline.contracts import blends, models, rollouts
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.blends import Blend
-from pipeline.contracts.plan import Kind
+from pipeline.contracts.plan import Kind, Task
 from pipeline.contracts.rollouts import Method, Rollout, method_label, placement_suffix
 from pipeline.contracts.stage import StageContext
 from pipeline.model_factory import make, rollout_to
+from pipeline.parallel import map_ordered
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress, shown
 from pipeline.recording import log_path, log_series, log_strips_over
@@ -124,53 +125,78 @@ def _grow_styles(
     return out, outputs
 
 
+def _grow_task(
+    ctx: StageContext,
+    plan: plan_contract.Plan,
+    task: Task,
+    demo: AlignedDemo,
+    placements: list[str],
+    chained: dict[str, idmp.IDMP],
+) -> tuple[list[Rollout], list[Path], dict[str, idmp.IDMP]]:
+    """One task, every placement: the grown skills (continued from ``chained``'s, if any) saved, their
+    rollouts (and experiment 1's equal-parameter DMP), the files, and the skills by placement."""
+    t, x, xd, xdd = demo.t, demo.x, demo.xd, demo.xdd
+    out: list[Rollout] = []
+    outputs: list[Path] = []
+    skills: dict[str, idmp.IDMP] = {}
+    for placement in placements:
+        labels = {m: method_label(m, placement, show_placement=plan.compares_placements) for m in Method}
+        base = models.load_model(ctx.input("fit_dmp"), task.case, placement)
+        skill = copy.deepcopy(chained[placement]) if placement in chained else _new_skill(base, ctx.cfg)
+        fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit, t, x, xd, xdd)
+        file = models.skill_file(task.case, placement, first=placement == placements[0])
+        outputs.append(artifacts.write_with(ctx.out / file, skill.save))
+        out.append(_grown(task.case, skill, demo, fit_s, base.n_kernels, labels[Method.idmp], placement))
+        skills[placement] = skill
+        if plan.kind is Kind.self:
+            n_equal = 2 * base.n_kernels + skill.n_increments_
+            start = time.perf_counter()
+            equal = make(idmp.DMP, ctx.cfg.dmp, n_kernels=n_equal, placement=placement).fit(t, x, xd, xdd)
+            y = rollout_to(equal, t, x)
+            fit_s = time.perf_counter() - start
+            label = labels[Method.dmp_equal_params]
+            out.append(Rollout(task.case, Method.dmp_equal_params, label, t, y, x, fit_s, n_equal, placement))
+    return out, outputs, skills
+
+
 def _grow_each(
     ctx: StageContext, plan: plan_contract.Plan, aligned: dict[str, AlignedDemo], index: models.ModelIndex
 ) -> tuple[list[Rollout], list[Path]]:
+    """One skill per task and placement: in parallel, or (``exp.chain``) each task continuing from the
+    skills of the one before."""
     placements = plan.placements_or(ctx.cfg.dmp.placement.value)
-    chain = plan.kind is Kind.transfer and bool(ctx.cfg.exp.chain)
-    chained: dict[str, idmp.IDMP] = {}  # exp.chain: the last skill grown per placement, to continue from
+    tasks = [(ctx, plan, task, aligned[task.target], placements) for task in plan.tasks]
+    if plan.kind is Kind.transfer and bool(ctx.cfg.exp.chain):
+        results, chained = [], {}
+        for task in progress(tasks, desc="grow_idmp", unit="case", enabled=ctx.progress):
+            results.append(_grow_task(*task, chained))
+            chained = results[-1][2]
+    else:
+        results = map_ordered(
+            _grow_task,
+            [(*task, {}) for task in tasks],
+            jobs=ctx.jobs,
+            desc="grow_idmp",
+            unit="case",
+            enabled=ctx.progress,
+        )
     out: list[Rollout] = []
     outputs: list[Path] = []
-    for task in progress(plan.tasks, desc="grow_idmp", unit="case", enabled=ctx.progress):
-        demo = aligned[task.target]
-        t, x, xd, xdd = demo.t, demo.x, demo.xd, demo.xdd
-        for placement in placements:
-            labels = {m: method_label(m, placement, show_placement=plan.compares_placements) for m in Method}
-            base = models.load_model(ctx.input("fit_dmp"), task.case, placement)
-            skill = copy.deepcopy(chained[placement]) if placement in chained else _new_skill(base, ctx.cfg)
-            fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit, t, x, xd, xdd)
-            file = models.skill_file(task.case, placement, first=placement == placements[0])
-            outputs.append(artifacts.write_with(ctx.out / file, skill.save))
-            index.add(task.case, placement, file)
-            out.append(_grown(task.case, skill, demo, fit_s, base.n_kernels, labels[Method.idmp], placement))
-            if chain:
-                chained[placement] = skill
-            if plan.kind is Kind.self:
-                n_equal = 2 * base.n_kernels + skill.n_increments_
-                start = time.perf_counter()
-                equal = make(idmp.DMP, ctx.cfg.dmp, n_kernels=n_equal, placement=placement).fit(t, x, xd, xdd)
-                out.append(
-                    Rollout(
-                        task.case,
-                        Method.dmp_equal_params,
-                        labels[Method.dmp_equal_params],
-                        t,
-                        rollout_to(equal, t, x),
-                        x,
-                        time.perf_counter() - start,
-                        n_equal,
-                        placement,
-                    )
+    for task, (rolled, files, _) in zip(plan.tasks, results):
+        for placement, file in zip(placements, files):
+            index.add(task.case, placement, str(file.relative_to(ctx.out)))
+        for r in rolled:
+            if r.grown:
+                log.info(
+                    "grow_idmp: %s %s: %d increments, e %.4g -> %.4g",
+                    r.case,
+                    r.placement,
+                    r.increments,
+                    r.errors[0],
+                    r.errors[-1],
                 )
-            log.info(
-                "grow_idmp: %s %s: %d increments, e %.4g -> %.4g",
-                task.case,
-                placement,
-                skill.n_increments_,
-                skill.errors_[0],
-                skill.errors_[-1],
-            )
+        out += rolled
+        outputs += files
     return out, outputs
 
 

@@ -36,6 +36,7 @@ from pipeline.contracts import rollouts, runs, scores
 from pipeline.contracts.rollouts import Method, Rollout
 from pipeline.contracts.scores import Score
 from pipeline.contracts.stage import StageContext
+from pipeline.parallel import MIN_TASKS_PER_WORKER, map_ordered
 from pipeline.sim.scoring import run_metrics
 
 log = logging.getLogger(__name__)
@@ -66,13 +67,20 @@ def rollout_rows(experiment: str, r: Rollout) -> list[Score]:
     return [Score(experiment, r.case, r.label, k, v) for k, v in values.items()]
 
 
-def sim_rows(stage_dir: Path, experiment: str, window: float) -> list[Score]:
-    """Rows of every simulated run, in the order ``simulate`` executed them."""
-    rows = []
-    for entry in runs.load_summary(stage_dir)[1]:
-        values = run_metrics(runs.load_run(stage_dir / entry.file), window=window)
-        rows += [Score(experiment, entry.case, entry.controller, k, v) for k, v in values.items()]
-    return rows
+def run_rows(stage_dir: Path, experiment: str, window: float, entry: runs.RunEntry) -> list[Score]:
+    """The rows of one simulated run."""
+    values = run_metrics(runs.load_run(stage_dir / entry.file), window=window)
+    return [Score(experiment, entry.case, entry.controller, k, v) for k, v in values.items()]
+
+
+def _rows_of(experiment: str, records: list[Rollout]) -> list[Score]:
+    return [row for r in records for row in rollout_rows(experiment, r)]
+
+
+def _batches(items: list, n: int) -> list[list]:
+    """``items`` in ``n`` consecutive batches (as equal as possible), so few tasks carry the work."""
+    size = max(1, -(-len(items) // max(n, 1)))
+    return [items[i : i + size] for i in range(0, len(items), size)]
 
 
 def _method_rank(label: str) -> int:
@@ -87,8 +95,13 @@ def run(ctx: StageContext) -> list[Path]:
     case_order = {t.case: i for i, t in enumerate(plan.tasks)}
     records = rollouts.load(ctx.input("fit_dmp")) + rollouts.load(ctx.input("grow_idmp"))
     records.sort(key=lambda r: (case_order[r.case], _method_rank(r.label), r.label))
-    rows = [row for r in records for row in rollout_rows(experiment, r)]
-    rows += sim_rows(ctx.input("simulate"), experiment, float(ctx.cfg.sim.first_window))
+    # Batches of rollouts (DTW is the cost) and one task per simulated run, in order, on every worker.
+    batches = [(experiment, b) for b in _batches(records, MIN_TASKS_PER_WORKER * ctx.jobs)]
+    sim_dir, window = ctx.input("simulate"), float(ctx.cfg.sim.first_window)
+    entries = [(sim_dir, experiment, window, e) for e in runs.load_summary(sim_dir)[1]]
+    bar = {"jobs": ctx.jobs, "enabled": ctx.progress}
+    rows = [row for b in map_ordered(_rows_of, batches, desc="score", unit="batch", **bar) for row in b]
+    rows += [row for r in map_ordered(run_rows, entries, desc="score", unit="run", **bar) for row in r]
     rows += checks.from_artifacts(experiment, ctx.inputs)
     timings = {
         "fit_s": {f"{r.case}/{r.label}": float(r.fit_s) for r in records},

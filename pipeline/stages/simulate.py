@@ -22,6 +22,7 @@ Artifacts: :mod:`pipeline.contracts.runs`.
 
 from __future__ import annotations
 
+import functools
 import logging
 import time
 from dataclasses import dataclass
@@ -44,12 +45,13 @@ from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
 from pipeline.model_factory import generalise, rollout_to
 from pipeline.obstacle_geometry import OBSTACLE
-from pipeline.progress import progress
+from pipeline.parallel import map_ordered
 from pipeline.recording import log_path
 from pipeline.sim import ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse
 from pipeline.sim.arm import nominal_model
 from pipeline.sim.kinematics import UnreachableError
-from pipeline.sim.plan_cache import PlanTermsCache
+from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
+from pipeline.sim.world import commanded_plan
 
 log = logging.getLogger(__name__)
 
@@ -185,6 +187,127 @@ def _arrays(res: Any, goal: np.ndarray, gain: float) -> dict[str, np.ndarray]:
     return {**arrays, "goal": goal, "force_gain": np.array(gain)}
 
 
+@dataclass
+class Done:
+    """One executed run, as a worker hands it back."""
+
+    entry: RunEntry
+    timing: dict[str, float]
+    message: str
+    network: Any  # the controller's network after the run (None without one)
+
+
+def _execute_one(ctx: StageContext, traj: Trajectory, method: Controller, model: Any, network: Any) -> Any:
+    sim = ctx.cfg.sim
+    try:
+        return execute(
+            traj.t,
+            traj.x,
+            make_scene(traj, sim),
+            make_controller(method, ctx.cfg, network),
+            placement=make_placement(sim),
+            dt=float(sim.dt),
+            progress=ctx.progress and ctx.jobs == 1,
+            model=model,
+            envelope=Envelope(**OmegaConf.to_container(ctx.cfg.controller.envelope, resolve=True)),
+            q0_offset=np.asarray(sim.q0_offset, dtype=float),
+            tau_max=float(sim.tau_max),
+            stop_on_violation=bool(sim.stop_on_violation),
+            max_error=float(sim.max_error),
+            check_every=int(sim.check_every),
+            solver_iterations=int(sim.solver_iterations),
+        )
+    except UnreachableError as err:  # the resampled plan left the workspace between samples
+        raise UnreachableTargetError(f"simulate: case {traj.case!r}: {err}") from None
+
+
+@functools.cache
+def _geometry() -> ArmGeometry:
+    return ArmGeometry.from_urdf()
+
+
+@functools.cache
+def _nominal(model_error: float, model_seed: int) -> PlanTermsCache:
+    """The nominal model of this process, kept open for the process's life: building one (a pybullet
+    world) per group would cost more than many runs; its plan terms are reused bit for bit."""
+    return PlanTermsCache(nominal_model(model_error, model_seed))
+
+
+def plan_terms(ctx: StageContext, traj: Trajectory) -> tuple[bytes, Terms]:
+    """The nominal model's terms along a trajectory's commanded joint plan (what the controllers'
+    ``prepare`` asks the model for), computed once for every process that executes it."""
+    sim = ctx.cfg.sim
+    cp = commanded_plan(
+        traj.t, traj.x, make_scene(traj, sim), make_placement(sim), float(sim.dt), _geometry()
+    )
+    return plan_key(cp.q, cp.qd), _nominal(float(sim.model_error), int(sim.model_seed)).terms(cp.q, cp.qd)
+
+
+def run_group(
+    ctx: StageContext,
+    trajs: list[Trajectory],
+    methods: list[Controller],
+    carry: bool,
+    terms: list[tuple[bytes, Terms]],
+) -> list[Done]:
+    """Execute every (trajectory, controller) of the group, trajectory by trajectory, with the nominal
+    model and the plans' ``terms``; ``carry``: each run starts from the network the run before it
+    learned (``incremental_nn``, skill to skill)."""
+    sim = ctx.cfg.sim
+    model = _nominal(float(sim.model_error), int(sim.model_seed))
+    for key, known in terms:
+        model.add(key, known)
+    done: list[Done] = []
+    carried: Any = None
+    previous: str | None = None
+    for traj in trajs:
+        for method in methods:
+            res = _execute_one(ctx, traj, method, model, carried if carry else None)
+            scene = make_scene(traj, sim)
+            # the goal as commanded: on the plane the pen is pressed press_depth into it, as on the path
+            goal = scene.command(traj.goal[None])[0]
+            flags = {
+                "completed": res.completed,
+                "diverged": res.diverged,
+                "violated": res.violated,
+                "collisions": res.collisions,
+                "has_obstacle": traj.n_blocks is not None,
+            }
+            name = runs.run_file(traj.case, method.value)
+            runs.save_run(ctx.out / name, _arrays(res, goal, scene.estimate_gain), flags)
+            network = res.network
+            entry = RunEntry(
+                traj.case,
+                traj.skill,
+                method.value,
+                name,
+                "plane" if traj.n_blocks is None else "obstacle",
+                traj.n_blocks,
+                traj.target_index,
+                traj.goal.tolist(),
+                int(len(res.t)),
+                res.completed,
+                res.diverged,
+                res.violated,
+                int(res.collisions),
+                network.n_centres if network is not None else 0,
+                previous if carry and carried is not None else None,
+            )
+            message = (
+                f"{traj.case} {method.value}: {len(res.t)} steps, RMSE "
+                f"{res.metrics.get('cartesian_rmse_plan', float('nan')) * 1e3:.3f} mm, "
+                f"{'violated the envelope' if res.violated else 'inside the envelope'}"
+                f"{'' if res.completed else (', DIVERGED' if res.diverged else ', stopped early')}, "
+                f"{res.wall_time:.2f} s (RTF {res.rtf:.1f})"
+            )
+            timing = {"wall_s": res.wall_time, "rtf": res.rtf}
+            done.append(Done(entry, timing, message, network if carry else None))
+            if carry:
+                carried = network
+        previous = traj.case
+    return done
+
+
 def run(ctx: StageContext) -> list[Path]:
     sim = ctx.cfg.sim
     methods = [Controller(m) for m in ctx.cfg.controller.methods]
@@ -198,98 +321,43 @@ def run(ctx: StageContext) -> list[Path]:
         ", ".join(m.value for m in methods),
     )
     check_reachable(trajs, sim)
-    placement = make_placement(sim)
-    envelope = Envelope(**OmegaConf.to_container(ctx.cfg.controller.envelope, resolve=True))
-    # one nominal model for every run; the controllers of one plan share its M^, C^, G^ along the plan
-    model = PlanTermsCache(nominal_model(float(sim.model_error), int(sim.model_seed)))
-    outputs: list[Path] = []
-    summary: list[RunEntry] = []
-    timings: dict[str, dict[str, float]] = {}
-    carried: Any = None  # the incremental_nn network, skill to skill
-    previous: str | None = None
     started = time.perf_counter()
-    try:
-        for traj in progress(trajs, desc="simulate", unit="traj", enabled=ctx.progress):
-            for method in methods:
-                reuse = method is Controller.incremental_nn
-                ctrl = make_controller(method, ctx.cfg, carried if reuse else None)
-                scene = make_scene(traj, sim)
-                try:
-                    res = execute(
-                        traj.t,
-                        traj.x,
-                        scene,
-                        ctrl,
-                        placement=placement,
-                        dt=float(sim.dt),
-                        progress=ctx.progress,
-                        model=model,
-                        envelope=envelope,
-                        q0_offset=np.asarray(sim.q0_offset, dtype=float),
-                        tau_max=float(sim.tau_max),
-                        stop_on_violation=bool(sim.stop_on_violation),
-                        max_error=float(sim.max_error),
-                        check_every=int(sim.check_every),
-                        solver_iterations=int(sim.solver_iterations),
-                    )
-                except UnreachableError as err:  # the resampled plan left the workspace between samples
-                    raise UnreachableTargetError(f"simulate: case {traj.case!r}: {err}") from None
-                name = runs.run_file(traj.case, method.value)
-                # the goal as commanded: on the plane the pen is pressed press_depth into it,
-                # as along the path
-                goal = scene.command(traj.goal[None])[0]
-                flags = {
-                    "completed": res.completed,
-                    "diverged": res.diverged,
-                    "violated": res.violated,
-                    "collisions": res.collisions,
-                    "has_obstacle": traj.n_blocks is not None,
-                }
-                outputs.append(runs.save_run(ctx.out / name, _arrays(res, goal, scene.estimate_gain), flags))
-                network = res.network
-                summary.append(
-                    RunEntry(
-                        traj.case,
-                        traj.skill,
-                        method.value,
-                        name,
-                        "plane" if traj.n_blocks is None else "obstacle",
-                        traj.n_blocks,
-                        traj.target_index,
-                        traj.goal.tolist(),
-                        int(len(res.t)),
-                        res.completed,
-                        res.diverged,
-                        res.violated,
-                        int(res.collisions),
-                        network.n_centres if network is not None else 0,
-                        previous if reuse and carried is not None else None,
-                    )
-                )
-                timings[f"{traj.case}/{method.value}"] = {"wall_s": res.wall_time, "rtf": res.rtf}
-                if reuse:
-                    carried = network
-                log.info(
-                    "simulate: %s %s: %d steps, RMSE %.3f mm, %s%s, %.2f s (RTF %.1f)",
-                    traj.case,
-                    method.value,
-                    len(res.t),
-                    res.metrics.get("cartesian_rmse_plan", float("nan")) * 1e3,
-                    "violated the envelope" if res.violated else "inside the envelope",
-                    "" if res.completed else (", DIVERGED" if res.diverged else ", stopped early"),
-                    res.wall_time,
-                    res.rtf,
-                )
-            previous = traj.case
-    finally:
-        model.close()
-    if carried is not None:
-        path = ctx.out / runs.NETWORK
-        outputs.append(artifacts.write_with(path, lambda tmp: np.savez(tmp, **carried.state())))
-    outputs.append(runs.save_summary(ctx.out, [m.value for m in methods], summary))
+    # Independent groups: incremental_nn's chain over every trajectory (its network is carried from
+    # one to the next) first, so it starts at once, then every trajectory's other controllers.
+    chained = [m for m in methods if m is Controller.incremental_nn]
+    others = [m for m in methods if m is not Controller.incremental_nn]
+    # The nominal model's terms of each plan, computed once (they cost more than a run) for all groups.
+    terms = map_ordered(
+        plan_terms,
+        [(ctx, traj) for traj in trajs],
+        jobs=ctx.jobs,
+        desc="simulate: plan terms",
+        unit="plan",
+        enabled=ctx.progress,
+    )
+    groups = ([(ctx, trajs, chained, True, terms)] if chained and trajs else []) + (
+        [(ctx, [traj], others, False, [known]) for traj, known in zip(trajs, terms)] if others else []
+    )
+    results = map_ordered(
+        run_group, groups, jobs=ctx.jobs, desc="simulate", unit="group", enabled=ctx.progress
+    )
+    chain = results[0] if chained and trajs else []
+    rest = iter(results[1:] if chained and trajs else results)
+    by_run: dict[tuple[str, str], Done] = {(d.entry.case, d.entry.controller): d for d in chain}
+    for group in rest:
+        by_run.update({(d.entry.case, d.entry.controller): d for d in group})
+    ordered = [by_run[(traj.case, m.value)] for traj in trajs for m in methods]
+    for d in ordered:
+        log.info("simulate: %s", d.message)
+    outputs = [ctx.out / d.entry.file for d in ordered]
+    if chain:
+        state = chain[-1].network.state()
+        outputs.append(artifacts.write_with(ctx.out / runs.NETWORK, lambda tmp: np.savez(tmp, **state)))
+    outputs.append(runs.save_summary(ctx.out, [m.value for m in methods], [d.entry for d in ordered]))
+    timings: dict[str, dict[str, float]] = {f"{d.entry.case}/{d.entry.controller}": d.timing for d in ordered}
     timings["total_s"] = {"wall_s": time.perf_counter() - started}
     outputs.append(artifacts.save_json(ctx.out / runs.TIMINGS, timings))
-    log.info("simulate: %d runs in %.1f s", len(summary), time.perf_counter() - started)
+    log.info("simulate: %d runs in %.1f s", len(ordered), time.perf_counter() - started)
     return outputs
 
 
