@@ -275,6 +275,7 @@ stages:
     - pipeline/parallel.py
     - pipeline/preprocess.py
     - pipeline/progress.py
+    - pipeline/recording.py
     - pipeline/segment.py
     - pipeline/sim/__init__.py
     - pipeline/sim/arm.py

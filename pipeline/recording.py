@@ -30,8 +30,86 @@ from pipeline import artifacts
 log = logging.getLogger(__name__)
 
 RECORDING = "recording.rrd"
+#: The timeline the viewer opens on (the blueprint's time panel).
+OPENING_TIMELINE = "time"
 #: The project's rerun application id; the run directory is the recording id.
 APP_ID = "idmp"
+
+
+#: One colour per controller (:class:`pipeline.contracts.runs.Controller`) and per trajectory method
+#: (:class:`pipeline.contracts.rollouts.Method`), the same in every tab (RGB).  Keyed by their values,
+#: not imported, so the stages that only draw keep their code (and cache key) free of the controllers';
+#: tests/test_recording_views.py checks every member has its colour.
+COLOURS: dict[str, tuple[int, int, int]] = {
+    "pd": (31, 119, 180),
+    "computed_torque": (255, 127, 14),
+    "adaptive_nn": (44, 160, 44),
+    "incremental_nn": (214, 39, 40),
+    "incremental_nn_scratch": (148, 103, 189),
+    "dmp": (140, 86, 75),
+    "dmp_plus": (227, 119, 194),
+    "dmp_base": (127, 127, 127),
+    "dmp_equal_params": (188, 189, 34),
+    "idmp": (23, 190, 207),
+}
+#: Targets, plans, demonstrations: drawn in one neutral colour.
+REFERENCE = (200, 200, 200)
+_FALLBACK = (
+    (174, 199, 232),
+    (255, 187, 120),
+    (152, 223, 138),
+    (255, 152, 150),
+    (197, 176, 213),
+    (196, 156, 148),
+)
+
+
+def colour(name: str) -> tuple[int, int, int]:
+    """The colour of a controller or method (``dmp_plus_global`` takes ``dmp_plus``'s; others a fixed
+    one of a small palette chosen by the name, so it is the same in every run)."""
+    if name in COLOURS:
+        return COLOURS[name]
+    for key in sorted(COLOURS, key=len, reverse=True):
+        if name.startswith(key):
+            return COLOURS[key]
+    return _FALLBACK[sum(name.encode()) % len(_FALLBACK)]
+
+
+def shade(rgb: tuple[int, int, int], f: float) -> tuple[int, int, int]:
+    """``rgb`` mixed with white by ``f`` in [0, 1] (envelope bounds, further joints)."""
+    return tuple(int(round(c + (255 - c) * f)) for c in rgb)  # type: ignore[return-value]
+
+
+def top_down(points: np.ndarray) -> rrb.archetypes.EyeControls3D:
+    """A 3-D camera looking straight down ``-z`` at the centre of ``points`` (planar tasks), ``+y`` up."""
+    p = as3d(np.asarray(points, dtype=float).reshape(-1, np.asarray(points).shape[-1]))
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    centre = (lo + hi) / 2
+    extent = float(max(np.max(hi - lo), 1e-3))
+    return rrb.archetypes.EyeControls3D(
+        kind=rrb.components.Eye3DKind.Orbital,
+        position=[float(centre[0]), float(centre[1]), float(centre[2]) + 1.6 * extent],
+        look_target=[float(v) for v in centre],
+        eye_up=[0.0, 1.0, 0.0],
+    )
+
+
+def is_planar(points: np.ndarray) -> bool:
+    """Positions in (about) the z = 0 plane: 2-D skills, or 3-D ones whose z spans under 5 % of their
+    extent in x and y (a pen pressed on the writing plane)."""
+    p = np.asarray(points, dtype=float)
+    if p.shape[-1] < 3 or len(p) == 0:
+        return True
+    span = np.ptp(p, axis=0)
+    return bool(span[2] <= 0.05 * max(span[0], span[1], 1e-9))
+
+
+def spatial3d(origin: str, name: str, paths: Sequence[np.ndarray]) -> rrb.Spatial3DView:
+    """A 3-D view of ``origin``; seen from above when every path lies in the z = 0 plane."""
+    pts = [as3d(p) for p in paths if len(p)]
+    planar = bool(pts) and all(is_planar(p) for p in paths if len(p))
+    eye = top_down(np.vstack(pts)) if planar else None
+    return rrb.Spatial3DView(origin=origin, name=name, eye_controls=eye)
 
 
 def as3d(x: np.ndarray) -> np.ndarray:
@@ -44,42 +122,91 @@ def as3d(x: np.ndarray) -> np.ndarray:
     return np.hstack([x, np.zeros((x.shape[0], 3 - x.shape[1]))])
 
 
-def log_trace(rec: rr.RecordingStream, entity: str, t: np.ndarray, x: np.ndarray) -> None:
-    """A trajectory: the moving point over timeline ``time`` plus its whole path as a static strip."""
+#: The viewer's budget of points per drawn trajectory: longer ones are decimated evenly (the last point
+#: kept) for the recording only; the artifacts keep every sample.
+MAX_POINTS = 250
+
+
+def decimated(n: int, budget: int = MAX_POINTS) -> np.ndarray:
+    """Indices of at most ``budget`` (+1) of ``n`` samples, evenly spaced, first and last included."""
+    step = max(1, -(-n // budget))
+    idx = np.arange(0, n, step)
+    return idx if n == 0 or idx[-1] == n - 1 else np.append(idx, n - 1)
+
+
+def log_trace(
+    rec: rr.RecordingStream,
+    entity: str,
+    t: np.ndarray,
+    x: np.ndarray,
+    rgb: tuple[int, int, int] | None = None,
+) -> None:
+    """A trajectory: the moving point over timeline ``time`` plus its whole path as a static strip, both
+    at most :data:`MAX_POINTS` samples."""
     t = np.asarray(t, dtype=float)
     p = as3d(x)
+    keep = decimated(len(t))
+    t, p = t[keep] - t[0], p[keep]
+    if rgb is not None:
+        rec.log(entity, rr.Points3D.from_fields(colors=[rgb]), static=True)
     rec.send_columns(
         entity,
-        indexes=[rr.TimeColumn("time", duration=t - t[0])],
+        indexes=[rr.TimeColumn("time", duration=t)],
         columns=rr.Points3D.columns(positions=p),
     )
-    rec.log(f"{entity}/path", rr.LineStrips3D([p]), static=True)
+    log_path(rec, f"{entity}/path", p, rgb)
 
 
-def log_path(rec: rr.RecordingStream, entity: str, x: np.ndarray) -> None:
-    """A trajectory as a static strip only (targets, references)."""
-    rec.log(entity, rr.LineStrips3D([as3d(x)]), static=True)
+def log_path(
+    rec: rr.RecordingStream, entity: str, x: np.ndarray, rgb: tuple[int, int, int] | None = None
+) -> None:
+    """A trajectory as a static strip only (targets, references), at most :data:`MAX_POINTS` samples."""
+    p = as3d(x)
+    p = p[decimated(len(p))]
+    rec.log(entity, rr.LineStrips3D([p], colors=None if rgb is None else [rgb]), static=True)
+
+
+def _indexes(timeline: str, index: np.ndarray, also_time: bool) -> list[rr.TimeColumn]:
+    seq = np.asarray(index, dtype=np.int64)
+    out = [rr.TimeColumn(timeline, sequence=seq)]
+    if also_time and timeline != "time":  # step k at k seconds, so the view opening on `time` shows it
+        out.append(rr.TimeColumn("time", duration=seq.astype(float)))
+    return out
 
 
 def log_series(
-    rec: rr.RecordingStream, entity: str, timeline: str, index: np.ndarray, values: np.ndarray
+    rec: rr.RecordingStream,
+    entity: str,
+    timeline: str,
+    index: np.ndarray,
+    values: np.ndarray,
+    *,
+    also_time: bool = False,
 ) -> None:
-    """A scalar series over a sequence timeline (e.g. the error per increment)."""
+    """A scalar series over a sequence timeline (e.g. the error per increment); ``also_time``: step k
+    also at k seconds on ``time``."""
     rec.send_columns(
         entity,
-        indexes=[rr.TimeColumn(timeline, sequence=np.asarray(index, dtype=np.int64))],
+        indexes=_indexes(timeline, index, also_time),
         columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)),
     )
 
 
 def log_strips_over(
-    rec: rr.RecordingStream, entity: str, timeline: str, index: np.ndarray, paths: np.ndarray
+    rec: rr.RecordingStream,
+    entity: str,
+    timeline: str,
+    index: np.ndarray,
+    paths: np.ndarray,
+    *,
+    also_time: bool = False,
 ) -> None:
-    """One whole path per step of a sequence timeline (the rollout at every increment m)."""
-    strips = [as3d(path) for path in paths]
+    """One whole path per step of a sequence timeline (the rollout at every increment m), each at most
+    :data:`MAX_POINTS` samples."""
+    strips = [as3d(path)[decimated(len(path))] for path in paths]
     rec.send_columns(
         entity,
-        indexes=[rr.TimeColumn(timeline, sequence=np.asarray(index, dtype=np.int64))],
+        indexes=_indexes(timeline, index, also_time),
         columns=rr.LineStrips3D.columns(strips=strips).partition([1] * len(strips)),
     )
 
@@ -107,7 +234,10 @@ def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part]) -> 
     """Rebuild ``run_dir/recording.rrd`` from the parts of the complete stages, one tab each."""
     rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
     target = run_dir / RECORDING
-    blueprint = rrb.Blueprint(rrb.Tabs(*[p.view for p in parts]), collapse_panels=False)
+    # Every tab's content is on `time` (increment-based content is logged there too): open on it.
+    blueprint = rrb.Blueprint(
+        rrb.Tabs(*[p.view for p in parts]), rrb.TimePanel(timeline=OPENING_TIMELINE), collapse_panels=False
+    )
     with artifacts.atomic_path(target) as tmp:
         # The file sink is attached first, so everything logged below is streamed into it.
         rec.save(os.fspath(tmp), default_blueprint=blueprint)
@@ -121,6 +251,16 @@ def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part]) -> 
 
 __all__ = [
     "APP_ID",
+    "COLOURS",
+    "MAX_POINTS",
+    "decimated",
+    "OPENING_TIMELINE",
+    "REFERENCE",
+    "colour",
+    "is_planar",
+    "shade",
+    "spatial3d",
+    "top_down",
     "RECORDING",
     "Part",
     "as3d",

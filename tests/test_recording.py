@@ -12,7 +12,7 @@ import pytest
 import rerun.chunk as rrc
 
 from pipeline import artifacts
-from pipeline.recording import APP_ID
+from pipeline.recording import APP_ID, decimated
 from tests.conftest import InProcess, Pipeline, env
 
 pytestmark = pytest.mark.slow
@@ -50,15 +50,22 @@ def test_entities_and_lengths(finished_run: Path) -> None:
         (d["source"], int(d["index"])): len(d["t"])
         for d in artifacts.load_records(finished_run / "ingest" / "demos.npz")
     }
-    assert s["/ingest/Angle/0"][0] == raw["Angle", 0] and s["/ingest/Angle/0"][2] == ("time",)
+    # drawn with at most MAX_POINTS samples (the artifacts keep every one)
+    drawn = len(decimated(raw["Angle", 0]))
+    assert s["/ingest/Angle/0"][0] == drawn and s["/ingest/Angle/0"][2] == ("time",)
+    assert s["/ingest/Angle/0/path"][:2] == (1, True)
     assert s["/align/Angle/0"][0] == 200
     for method in ("dmp", "dmp_plus"):
-        assert s[f"/dmp/Angle/{method}"][0] == 200
+        assert s[f"/dmp/Angle/{method}"][0] == 200 + 1  # and the method's colour, static
     # idmp: the rollout of every transition state m = 0..3 and the error per increment
-    assert s["/idmp/Angle/rollout"][:3:2] == (4, ("increment",))
-    assert s["/idmp/A/error"][0] == 4 and s["/idmp/A/error"][2] == ("increment",)
-    assert s["/score/Angle/idmp/mse_mm2"][:2] == (1, True)
-    assert "/score/Angle/idmp/fit_s" not in s  # wall-clock values stay out of the recording
+    # (also on `time`, increment m at m s, so the tab shows them on the timeline the viewer opens on)
+    assert s["/idmp/Angle/rollout"][0] == 4 + 1 and s["/idmp/Angle/rollout"][2] == ("increment", "time")
+    assert s["/idmp/errors/A/error"][0] == 4 + 1 and s["/idmp/errors/A/error"][2] == ("increment", "time")
+    # sim: one entity per quantity and controller (every 10th sample), the obstacle-free plan static
+    assert s["/sim/Angle/plan"][1] and s["/sim/Angle/tracking_error_mm/pd"][2] == ("time",)
+    assert s["/score/charts/mse_mm2/Angle/idmp"][:2] == (1, True)
+    assert s["/score/tables/mse_mm2"][:2] == (1, True) and s["/score/table"][:2] == (1, True)
+    assert not any("fit_s" in e for e in s)  # wall-clock values stay out of the recording
 
 
 def test_recording_is_complete_after_each_partial_call(inprocess: InProcess) -> None:

@@ -69,18 +69,18 @@ def test_stage_all_writes_the_runs_and_records_them(finished_run: Path) -> None:
     rows = {}
     for c in chunks:
         rows[c.entity_path] = rows.get(c.entity_path, 0) + c.num_rows
-    ctrl = "/sim/Angle/incremental_nn"
-    assert "/sim/Angle/plan" in rows and f"{ctrl}/executed" in rows
+    case = "/sim/Angle"
+    assert f"{case}/plan" in rows and f"{case}/executed/incremental_nn" in rows
     for entity in (
-        f"{ctrl}/pen/x/plan",
-        f"{ctrl}/pen/z/executed",
-        f"{ctrl}/joint0/error",
-        f"{ctrl}/joint2/upper",
-        f"{ctrl}/joint1/tau",
-        f"{ctrl}/contact_force",
+        f"{case}/joint0_error_rad/incremental_nn",
+        f"{case}/joint2_error_rad/incremental_nn",
+        f"{case}/tracking_error_mm/incremental_nn",
+        f"{case}/torque_Nm/incremental_nn",
+        f"{case}/contact_force_N/incremental_nn",
     ):
-        assert abs(rows[entity] - T / 10) <= 1, entity  # downsampled 1 kHz -> 100 Hz
-    timelines = {n for c in chunks if c.entity_path == f"{ctrl}/joint0/error" for n in c.timeline_names}
+        assert abs(rows[entity] - 1 - T / 10) <= 1, entity  # downsampled 1 kHz -> 100 Hz (+ static names)
+    entity = f"{case}/joint0_error_rad/incremental_nn"
+    timelines = {n for c in chunks if c.entity_path == entity for n in c.timeline_names}
     assert timelines == {"time"}
 
 

@@ -25,7 +25,7 @@ from pipeline.contracts.plan import Kind, Plan, Task, demo_id
 from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
 from pipeline.progress import progress
-from pipeline.recording import log_trace
+from pipeline.recording import log_trace, spatial3d
 
 log = logging.getLogger(__name__)
 
@@ -116,4 +116,9 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    return rrb.Spatial3DView(origin=ROOT, name="align")
+    """The aligned demonstrations in 3-D (from above when they lie in the z = 0 plane)."""
+    try:
+        paths = [d.x for d in plan_contract.load_aligned(stage_dir).values()]
+    except FileNotFoundError:
+        paths = []
+    return spatial3d(ROOT, "align: aligned demonstrations (m)", paths)

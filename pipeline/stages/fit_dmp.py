@@ -35,7 +35,7 @@ from pipeline.contracts.stage import StageContext
 from pipeline.model_factory import make, rollout_to
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress
-from pipeline.recording import log_path, log_trace
+from pipeline.recording import REFERENCE, colour, log_path, log_trace, spatial3d
 
 log = logging.getLogger(__name__)
 
@@ -100,9 +100,11 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     for r in rollouts.load(stage_dir):
         if r.case not in seen:
             seen.add(r.case)
-            log_path(rec, f"{ROOT}/{r.case}/demo", r.target)
-        log_trace(rec, f"{ROOT}/{r.case}/{r.label}", r.t, r.y)
+            log_path(rec, f"{ROOT}/{r.case}/demo", r.target, REFERENCE)
+        log_trace(rec, f"{ROOT}/{r.case}/{r.label}", r.t, r.y, colour(r.label))
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    return rrb.Spatial3DView(origin=ROOT, name="dmp")
+    """The baselines' rollouts in 3-D, coloured by method (from above for planar skills)."""
+    paths = [r.target for r in rollouts.load(stage_dir)] if (stage_dir / rollouts.ROLLOUTS).exists() else []
+    return spatial3d(ROOT, "dmp: baseline rollouts (m)", paths)

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import rerun as rr
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
@@ -41,7 +42,7 @@ from pipeline.model_factory import make, rollout_to
 from pipeline.parallel import map_ordered
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress, shown
-from pipeline.recording import log_path, log_series, log_strips_over
+from pipeline.recording import REFERENCE, colour, log_path, log_series, log_strips_over, spatial3d
 
 log = logging.getLogger(__name__)
 
@@ -235,6 +236,10 @@ def errors_csv(out: list[Rollout]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The error per increment, apart from the 3-D content so its view holds only these series.
+ERROR_ROOT = f"{ROOT}/errors"
+
+
 def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     """``/idmp/<case>/rollout`` at every increment (timeline ``increment``), ``/idmp/<case>/error`` per
     increment, ``/idmp/<case>/target``; ``/idmp/<case>/dmp_equal_params`` for experiment 1;
@@ -243,19 +248,29 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     for r in rollouts.load(stage_dir):
         root = f"{ROOT}/{r.case}"
         if not r.grown:
-            log_path(rec, f"{root}/{r.label}", r.y)
+            log_path(rec, f"{root}/{r.label}", r.y, colour(r.label))
             continue
         suffix = placement_suffix(r.placement)
-        log_path(rec, f"{root}/target", r.target)
-        log_strips_over(rec, f"{root}/rollout{suffix}", "increment", np.arange(len(r.history)), r.history)
-        log_series(rec, f"{root}/error{suffix}", "increment", np.arange(len(r.errors)), r.errors)
+        rgb = colour(r.label)
+        log_path(rec, f"{root}/target", r.target, REFERENCE)
+        rollout, error = f"{root}/rollout{suffix}", f"{ERROR_ROOT}/{r.case}/error{suffix}"
+        rec.log(rollout, rr.LineStrips3D.from_fields(colors=[rgb]), static=True)
+        rec.log(error, rr.SeriesLines(colors=[rgb], names=[f"{r.case} {r.label}"]), static=True)
+        m = np.arange(len(r.history))
+        log_strips_over(rec, rollout, "increment", m, r.history, also_time=True)
+        log_series(rec, error, "increment", np.arange(len(r.errors)), r.errors, also_time=True)
     for b in blends.load(stage_dir):
         log_path(rec, f"{ROOT}/interpolate/{b.a}_{b.b}/{b.alpha:.2f}", b.y)
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+    """The rollouts (3-D, from above for planar skills) and the stop criterion per increment; both are
+    on ``increment`` and on ``time`` (increment m at m seconds), so the tab shows them on either."""
+    paths = [r.target for r in rollouts.load(stage_dir)] if (stage_dir / rollouts.ROLLOUTS).exists() else []
     return rrb.Horizontal(
-        rrb.Spatial3DView(origin=ROOT, name="idmp rollouts"),
-        rrb.TimeSeriesView(origin=ROOT, name="idmp error per increment"),
+        spatial3d(ROOT, "idmp rollouts per increment (m)", paths),
+        rrb.TimeSeriesView(
+            origin=ERROR_ROOT, name="idmp stop criterion e (m) per increment (on time: increment m at m s)"
+        ),
         name="idmp",
     )

@@ -23,7 +23,7 @@ from pipeline.errors import DataError
 from pipeline.logs.haptic_log import Topics
 from pipeline.logs.reader import read_log
 from pipeline.progress import progress
-from pipeline.recording import log_trace
+from pipeline.recording import log_trace, spatial3d
 
 log = logging.getLogger(__name__)
 
@@ -97,4 +97,6 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    return rrb.Spatial3DView(origin=ROOT, name="ingest")
+    """The raw demonstrations in 3-D (from above when they lie in the z = 0 plane)."""
+    demos = demos_contract.load(stage_dir) if (stage_dir / demos_contract.DEMOS).exists() else []
+    return spatial3d(ROOT, "ingest: raw pen-tip positions (m)", [d.position for d in demos])

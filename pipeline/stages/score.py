@@ -37,6 +37,7 @@ from pipeline.contracts.rollouts import Method, Rollout
 from pipeline.contracts.scores import Score
 from pipeline.contracts.stage import StageContext
 from pipeline.parallel import MIN_TASKS_PER_WORKER, map_ordered
+from pipeline.recording import colour
 from pipeline.sim.scoring import run_metrics
 
 log = logging.getLogger(__name__)
@@ -117,31 +118,61 @@ def run(ctx: StageContext) -> list[Path]:
     ]
 
 
+def _table(cases: list[str], methods: list[str], cell: dict[tuple[str, str], str], first: str) -> str:
+    lines = [f"| {first} | " + " | ".join(methods) + " |", "|" + "---|" * (len(methods) + 1)]
+    lines += [f"| {case} | " + " | ".join(cell.get((case, m), "") for m in methods) + " |" for case in cases]
+    return "\n".join(lines)
+
+
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
-    """``/score/<case>/<method>/<metric>`` scalars, ``/score/<metric>/<case>`` bar charts over methods,
-    ``/score/table`` the table as Markdown.  Wall-clock times stay out (they are in timings.json), so
-    two runs of one config give recordings ``rerun rrd compare`` finds equal."""
+    """All static, so they show on every timeline:
+
+    ``/score/table`` the whole table as Markdown (case, metric, one column per method);
+    ``/score/tables/<metric>`` one Markdown table per metric (cases x methods, the metric's unit in its
+    name); ``/score/charts/<metric>/<case>/<method>`` for the :data:`CHARTED` metrics, one bar per
+    (case, method) entity -- rerun's bar charts carry no labels, so the entity path (shown in the legend
+    and on hover) names metric, case and method, bars of one case side by side, coloured by method.
+    Wall-clock times stay out (they are in timings.json), so two runs of one config give recordings
+    ``rerun rrd compare`` finds equal."""
     rows = scores.read(stage_dir / scores.SCORES)
-    for r in rows:
-        rec.log(f"{ROOT}/{r.case}/{r.method}/{r.metric}", rr.Scalars(r.value), static=True)
     cases = list(dict.fromkeys(r.case for r in rows))
-    for metric in CHARTED:
-        for case in cases:
-            sel = [r.value for r in rows if r.case == case and r.metric == metric]
-            if sel:
-                rec.log(f"{ROOT}/{metric}/{case}", rr.BarChart(sel), static=True)
     methods = list(dict.fromkeys(r.method for r in rows))
+    metrics = list(dict.fromkeys(r.metric for r in rows))
+    value = {(r.case, r.method, r.metric): r.value for r in rows}
+    for metric in CHARTED:
+        slot = 0
+        for case in cases:
+            present = [m for m in methods if (case, m, metric) in value]
+            for m in present:
+                bar = rr.BarChart([value[case, m, metric]], abscissa=[float(slot)], color=colour(m))
+                rec.log(f"{ROOT}/charts/{metric}/{case}/{m}", bar, static=True)
+                slot += 1
+            slot += 1 if present else 0  # a gap between cases
+    for metric in metrics:
+        cell = {(r.case, r.method): f"{r.value:.4g}" for r in rows if r.metric == metric}
+        doc = f"### {metric}\n\n" + _table(cases, methods, cell, "case")
+        rec.log(f"{ROOT}/tables/{metric}", rr.TextDocument(doc, media_type="text/markdown"), static=True)
     lines = ["| case | metric | " + " | ".join(methods) + " |", "|" + "---|" * (len(methods) + 2)]
     for case in cases:
-        for metric in dict.fromkeys(r.metric for r in rows):
-            cells = {r.method: f"{r.value:.4g}" for r in rows if r.case == case and r.metric == metric}
+        for metric in metrics:
+            cells = {m: f"{value[case, m, metric]:.4g}" for m in methods if (case, m, metric) in value}
             lines.append(f"| {case} | {metric} | " + " | ".join(cells.get(m, "") for m in methods) + " |")
     rec.log(f"{ROOT}/table", rr.TextDocument("\n".join(lines), media_type="text/markdown"), static=True)
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+    """The table, then one bar chart per charted metric (one unit each; the metric names its unit)."""
+    rows = scores.read(stage_dir / scores.SCORES) if (stage_dir / scores.SCORES).exists() else []
+    charted = [m for m in CHARTED if any(r.metric == m for r in rows)]
+    metrics = list(dict.fromkeys(r.metric for r in rows))
     return rrb.Vertical(
-        rrb.BarChartView(origin=ROOT, name="scores"),
-        rrb.TextDocumentView(origin=f"{ROOT}/table"),
+        rrb.Tabs(
+            rrb.TextDocumentView(origin=f"{ROOT}/table", name="scores (every metric; units in the names)"),
+            *[rrb.TextDocumentView(origin=f"{ROOT}/tables/{m}", name=m) for m in metrics],
+        ),
+        rrb.Horizontal(
+            *[rrb.BarChartView(origin=f"{ROOT}/charts/{m}", name=f"{m}: case / method") for m in charted]
+        ),
         name="score",
+        row_shares=[2, 1],
     )

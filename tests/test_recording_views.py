@@ -1,0 +1,244 @@
+"""The recording as a person reads it, checked structurally with rerun's own reader: one unit per sim
+view, score bars named by method and case, the obstacle's boxes, every tab in the blueprint, and every
+tab's content on the timeline the viewer opens on."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun as rr
+import rerun.chunk as rrc
+from omegaconf import OmegaConf
+
+from pipeline.contracts import runs, scores
+from pipeline.recording import OPENING_TIMELINE
+
+#: The quantity entities of a sim case (``/sim/<case>/<quantity>/<controller>``) and their view's unit.
+UNITS = {"_rad": "(rad)", "_mm": "(mm)", "_Nm": "(N m)", "_N": "(N)"}
+
+
+def _chunks(path: Path) -> dict[str, list[tuple[bool, tuple[str, ...], dict]]]:
+    """entity -> [(static, timelines, columns as lists)] of the recording."""
+    out: dict[str, list] = {}
+    for chunk in rrc.RrdReader(path).stream().collect().stream():
+        batch = chunk.to_record_batch().to_pydict()
+        out.setdefault(chunk.entity_path, []).append((chunk.is_static, tuple(chunk.timeline_names), batch))
+    return out
+
+
+def _blueprint(path: Path) -> dict[str, dict]:
+    """blueprint entity -> its components (last value of each), from the saved default blueprint."""
+    reader = rrc.RrdReader(path)
+    (store,) = reader.blueprints()
+    out: dict[str, dict] = {}
+    for chunk in reader.stream(store=store).collect().stream():
+        for k, v in chunk.to_record_batch().to_pydict().items():
+            if ":" in k:  # the last row; a one-instance component as its value
+                last = v[-1]
+                out.setdefault(chunk.entity_path, {})[k] = last[0] if len(last) == 1 else last
+    return out
+
+
+def _views(bp: dict[str, dict]) -> list[tuple[str, str, str]]:
+    """(class, name, origin) of every view."""
+    return [
+        (
+            c["ViewBlueprint:class_identifier"],
+            c.get("ViewBlueprint:display_name", ""),
+            c["ViewBlueprint:space_origin"],
+        )
+        for c in bp.values()
+        if "ViewBlueprint:class_identifier" in c
+    ]
+
+
+def _has(chunks: list, column: str) -> bool:
+    return any(column in batch for _, _, batch in chunks)
+
+
+@pytest.fixture(scope="module")
+def recording(finished_run: Path) -> Path:
+    return finished_run / "recording.rrd"
+
+
+@pytest.mark.slow
+def test_every_tab_exists_and_opens_on_time(recording: Path) -> None:
+    from pipeline.registry import STAGES
+
+    bp = _blueprint(recording)
+    assert bp["/time_panel"]["TimePanelBlueprint:timeline"] == OPENING_TIMELINE
+    names = [c.get("ContainerBlueprint:display_name") for c in bp.values()] + [v[1] for v in _views(bp)]
+    for stage in STAGES:
+        tab = stage.root.strip("/")
+        assert any(n == tab or str(n).startswith(f"{tab}:") for n in names if n), f"no tab {tab}"
+    # every entity with data over time is on the opening timeline (idmp's increments too)
+    for entity, chunks in _chunks(recording).items():
+        temporal = [tl for static, tl, _ in chunks if not static]
+        if temporal and not entity.startswith("/__"):
+            assert all(OPENING_TIMELINE in tl for tl in temporal), entity
+
+
+@pytest.mark.slow
+def test_no_sim_view_mixes_units(recording: Path) -> None:
+    chunks = _chunks(recording)
+    series = {e for e, c in chunks.items() if e.startswith("/sim/") and _has(c, "Scalars:scalars")}
+    assert series
+    views = [(name, origin) for cls, name, origin in _views(_blueprint(recording)) if cls == "TimeSeries"]
+    shown: set[str] = set()
+    for name, origin in (v for v in views if v[1].startswith("/sim/")):
+        quantity = origin.rsplit("/", 1)[1]
+        (unit,) = [u for s, u in UNITS.items() if quantity.endswith(s) and not quantity.endswith("_" + s)]
+        assert unit in name, (name, origin)
+        under = {e for e in series if e.startswith(origin + "/")}
+        assert under, origin
+        # one kind of series: every entity below is <quantity>/<controller>, named by its controller
+        for e in under:
+            controller = e[len(origin) + 1 :]
+            assert "/" not in controller and controller in {c.value for c in runs.Controller}, e
+            (lines,) = [b["SeriesLines:names"][-1] for s, _, b in chunks[e] if s and "SeriesLines:names" in b]
+            assert all(str(n).startswith(controller) for n in lines), (e, lines)
+        shown |= under
+    assert shown == series, "every sim series is in a view of its unit"
+
+
+@pytest.mark.slow
+def test_score_bars_carry_method_and_case(recording: Path, finished_run: Path) -> None:
+    from pipeline.stages.score import CHARTED
+
+    rows = scores.read(finished_run / "score" / scores.SCORES)
+    value = {(r.metric, r.case, r.method): r.value for r in rows}
+    chunks = _chunks(recording)
+    bars = {e: c for e, c in chunks.items() if _has(c, "BarChart:values")}
+    assert bars
+    for entity, c in bars.items():
+        _, score, charts, metric, case, method = entity.split("/")
+        assert (score, charts) == ("score", "charts") and metric in CHARTED, entity
+        assert all(static for static, _, _ in c), entity
+        ((tensor,),) = [b["BarChart:values"][-1] for _, _, b in c]
+        assert np.allclose(tensor["buffer"], [value[metric, case, method]]), entity
+    expected = {(m, c, me) for (m, c, me) in value if m in CHARTED}
+    assert {tuple(e.split("/")[3:]) for e in bars} == expected
+    views = [(cls, origin) for cls, _, origin in _views(_blueprint(recording)) if cls == "BarChart"]
+    assert sorted(o for _, o in views) == sorted(
+        f"/score/charts/{m}" for m in CHARTED if any(k[0] == m for k in value)
+    )
+    # the table is static, so it shows on every timeline
+    assert all(static for static, _, _ in chunks["/score/table"])
+
+
+def _fake_sim_stage(stage_dir: Path, n_blocks: int | None) -> None:
+    stage_dir.mkdir(parents=True)
+    n = 500
+    t = np.arange(n) * 1e-3
+    x = np.column_stack([np.linspace(0, 0.12, n), np.zeros(n), 0.03 * np.sin(np.linspace(0, np.pi, n))])
+    arrays = {name: np.zeros((n, 3)) for name in runs.RUN_ARRAYS}
+    arrays.update(t=t, x_plan=x, x_cmd=x, x_exec=x + 1e-3, clearance=np.zeros((0, 2)))
+    arrays.update(goal=x[-1], force_gain=np.array(1.0))
+    flags = dict.fromkeys(runs.FLAGS, 0)
+    entries = []
+    for c in ("pd", "incremental_nn"):
+        file = runs.run_file("blocks_2_t4", c)
+        runs.save_run(stage_dir / file, arrays, {**flags, "completed": 1})
+        entries.append(
+            runs.RunEntry(
+                "blocks_2_t4",
+                "blocks_2",
+                c,
+                file,
+                "obstacle",
+                n_blocks,
+                4,
+                list(x[-1]),
+                n,
+                True,
+                False,
+                False,
+                0,
+                0,
+                None,
+            )
+        )
+    runs.save_summary(stage_dir, ["pd", "incremental_nn"], entries)
+
+
+def test_obstacle_boxes_and_tracking_error(tmp_path: Path) -> None:
+    from pipeline.obstacle_geometry import OBSTACLE
+    from pipeline.stages import simulate
+
+    stage_dir = tmp_path / "simulate"
+    _fake_sim_stage(stage_dir, n_blocks=2)
+    cfg = OmegaConf.create({"sim": {"dt": 1e-3, "record_hz": 100}})
+    path = tmp_path / "rec.rrd"
+    rec = rr.RecordingStream("test", recording_id="obstacle")
+    rec.save(str(path), default_blueprint=rr.blueprint.Blueprint(simulate.views(stage_dir, cfg)))
+    simulate.record(rec, stage_dir, cfg)
+    rec.flush()
+    rec.disconnect()
+    chunks = _chunks(path)
+    (box,) = [b for s, _, b in chunks["/sim/blocks_2_t4/obstacle"] if s]
+    boxes = OBSTACLE.boxes(2)
+    assert len(box["Boxes3D:centers"][-1]) == len(boxes) == 3  # two cubes and the lip
+    assert np.allclose(box["Boxes3D:centers"][-1], [b.center for b in boxes])
+    assert np.allclose(box["Boxes3D:half_sizes"][-1], [b.half_extents for b in boxes])
+    # tracking error in mm, decimated to record_hz: 500 samples at 1 kHz -> 50
+    (err,) = [b for s, _, b in chunks["/sim/blocks_2_t4/tracking_error_mm/pd"] if not s]
+    assert len(err["Scalars:scalars"]) == 50
+    assert np.allclose(np.ravel(err["Scalars:scalars"]), np.sqrt(3) * 1.0)
+    # the obstacle run is a 3-D scene: not forced to a top view
+    assert not any(k.endswith("/EyeControls3D") for k in _blueprint(path))
+
+
+def test_plane_runs_are_seen_from_above(tmp_path: Path) -> None:
+    from pipeline.stages import simulate
+
+    stage_dir = tmp_path / "simulate"
+    _fake_sim_stage(stage_dir, n_blocks=None)
+    cfg = OmegaConf.create({"sim": {"dt": 1e-3, "record_hz": 100}})
+    path = tmp_path / "rec.rrd"
+    rec = rr.RecordingStream("test", recording_id="plane")
+    rec.save(str(path), default_blueprint=rr.blueprint.Blueprint(simulate.views(stage_dir, cfg)))
+    simulate.record(rec, stage_dir, cfg)
+    rec.disconnect()
+    assert "/sim/blocks_2_t4/obstacle" not in _chunks(path)
+    (eye,) = [c for k, c in _blueprint(path).items() if k.endswith("/EyeControls3D")]
+    position, target = np.ravel(eye["EyeControls3D:position"]), np.ravel(eye["EyeControls3D:look_target"])
+    assert np.allclose(position[:2], target[:2]) and position[2] > target[2]
+
+
+def test_every_controller_and_method_has_its_colour() -> None:
+    from pipeline.contracts.rollouts import Method
+    from pipeline.recording import COLOURS, colour
+
+    names = [c.value for c in runs.Controller] + [m.value for m in Method]
+    assert set(names) <= set(COLOURS)
+    assert len({COLOURS[n] for n in names}) == len(names), "one colour each"
+    assert colour("dmp_plus_global") == COLOURS["dmp_plus"] and colour("idmp_random") == COLOURS["idmp"]
+
+
+def test_decimated_keeps_ends_within_budget() -> None:
+    from pipeline.recording import MAX_POINTS, decimated
+
+    for n in (1, 2, 200, MAX_POINTS, MAX_POINTS + 1, 2493, 10_000):
+        idx = decimated(n)
+        assert idx[0] == 0 and idx[-1] == n - 1 and len(idx) <= MAX_POINTS + 1
+        assert np.all(np.diff(idx) > 0)
+    assert len(decimated(200)) == 200  # short trajectories are drawn whole
+
+
+@pytest.mark.slow
+def test_sim_quantities_are_downsampled_to_record_hz(finished_run: Path) -> None:
+    """The recording half of test_simulate_stage's stage=all check, on the per-quantity entities."""
+    T = len(runs.load_run(finished_run / "simulate" / "Angle__incremental_nn.npz")["t"])
+    chunks = _chunks(finished_run / "recording.rrd")
+    case = "/sim/Angle"
+    assert f"{case}/plan" in chunks and f"{case}/executed/incremental_nn" in chunks
+    for q in ("joint0_error_rad", "joint2_error_rad", "tracking_error_mm", "torque_Nm", "contact_force_N"):
+        entity = f"{case}/{q}/incremental_nn"
+        temporal = [(tl, b) for static, tl, b in chunks[entity] if not static]
+        rows = sum(len(b["Scalars:scalars"]) for _, b in temporal)
+        assert abs(rows - T / 10) <= 1, entity  # downsampled 1 kHz -> 100 Hz
+        assert {n for tl, _ in temporal for n in tl} == {"time"}, entity
+    (e,) = [b for s, _, b in chunks[f"{case}/joint0_error_rad/incremental_nn"] if not s]
+    assert all(len(row) == 3 for row in e["Scalars:scalars"])  # error, lower, upper
