@@ -197,13 +197,15 @@ class Done:
     network: Any  # the controller's network after the run (None without one)
 
 
-def _execute_one(ctx: StageContext, traj: Trajectory, method: Controller, model: Any, network: Any) -> Any:
+def _execute_one(
+    ctx: StageContext, traj: Trajectory, scene: Any, method: Controller, model: Any, network: Any
+) -> Any:
     sim = ctx.cfg.sim
     try:
         return execute(
             traj.t,
             traj.x,
-            make_scene(traj, sim),
+            scene,
             make_controller(method, ctx.cfg, network),
             placement=make_placement(sim),
             dt=float(sim.dt),
@@ -262,8 +264,8 @@ def run_group(
     previous: str | None = None
     for traj in trajs:
         for method in methods:
-            res = _execute_one(ctx, traj, method, model, carried if carry else None)
             scene = make_scene(traj, sim)
+            res = _execute_one(ctx, traj, scene, method, model, carried if carry else None)
             # the goal as commanded: on the plane the pen is pressed press_depth into it, as on the path
             goal = scene.command(traj.goal[None])[0]
             flags = {
