@@ -5,7 +5,9 @@ through mcap-ros2-support (:class:`mcap_ros2.decoder.DecoderFactory`, and the ``
 encoder its writer uses), wrapped so that every failure is a :class:`DataError` naming the file,
 topic and time.  PoseStamped is the hot path (1 kHz for minutes), so it has a vectorised
 fixed-layout encode/decode, :func:`encode_pose_cdr` and :func:`decode_pose_cdr`, which a test holds
-to mcap-ros2-support's bytes and decoded values bit for bit.
+to mcap-ros2-support's bytes and decoded values bit for bit; the other header-plus-float64s types
+(:data:`STAMPED_F64_COUNTS`) share the decoder (:func:`decode_stamped_f64_cdr`), and a driver's
+JointState, whose names never change, has one too (:func:`decode_joint_state_cdr`).
 
 :data:`MSGDEFS` holds the schema text of every type :func:`pipeline.logs.writer.write_log` writes,
 in rosbag2's concatenated form.
@@ -26,7 +28,18 @@ from pipeline.errors import DataError
 from pipeline.logs.haptic_log import BOOL, JOINT_STATE, POSE_STAMPED, WRENCH_STAMPED
 from pipeline.logs.scan import TopicMessages
 
-__all__ = ["MSGDEFS", "decode_pose_cdr", "encode_pose_cdr", "header_stamp_ns", "ros2_decoder", "ros2_encoder"]
+__all__ = [
+    "MSGDEFS",
+    "STAMPED_F64_COUNTS",
+    "decode_joint_state_cdr",
+    "decode_pose_cdr",
+    "decode_pose_stamped_cdr",
+    "decode_stamped_f64_cdr",
+    "encode_pose_cdr",
+    "header_stamp_ns",
+    "ros2_decoder",
+    "ros2_encoder",
+]
 
 
 # --------------------------------------------------------------------------------------------
@@ -68,8 +81,17 @@ MSGDEFS: dict[str, str] = {
 
 
 # --------------------------------------------------------------------------------------------
-# Fixed-layout CDR for PoseStamped (the hot path: 1 kHz x minutes of pose samples)
+# Fixed-layout CDR for stamped messages (the hot paths: 1 kHz x minutes of samples)
 # --------------------------------------------------------------------------------------------
+
+#: Stamped types that are a header followed by nothing but float64s, and how many.
+STAMPED_F64_COUNTS: dict[str, int] = {
+    POSE_STAMPED: 7,  # position xyz, orientation xyzw
+    "geometry_msgs/msg/PoseWithCovarianceStamped": 43,  # pose (7), covariance (36)
+    WRENCH_STAMPED: 6,  # force xyz, torque xyz
+    "geometry_msgs/msg/PointStamped": 3,
+    "geometry_msgs/msg/Vector3Stamped": 3,
+}
 
 
 def _pose_layout(frame_id: bytes) -> tuple[int, int]:
@@ -85,10 +107,13 @@ def _pose_layout(frame_id: bytes) -> tuple[int, int]:
     return 4 + body, 4 + body + 56
 
 
-def encode_pose_cdr(stamp_ns: np.ndarray, position: np.ndarray, frame_id: str = "") -> list[bytes]:
-    """PoseStamped messages (orientation identity) as little-endian CDR, vectorised.
+def encode_pose_cdr(
+    stamp_ns: np.ndarray, position: np.ndarray, frame_id: str = "", orientation: np.ndarray | None = None
+) -> list[bytes]:
+    """PoseStamped messages as little-endian CDR, vectorised.
 
-    Produces the bytes mcap-ros2-support's encoder produces (a test checks it).
+    ``orientation`` (N, 4) is ``x, y, z, w``; identity when omitted.  Produces the bytes
+    mcap-ros2-support's encoder produces (a test checks it).
     """
     fid = frame_id.encode()
     off, total = _pose_layout(fid)
@@ -104,10 +129,51 @@ def encode_pose_cdr(stamp_ns: np.ndarray, position: np.ndarray, frame_id: str = 
         buf[:, 16 : 16 + len(fid)] = np.frombuffer(fid, np.uint8)
     floats = np.zeros((n, 7), "<f8")
     floats[:, :3] = position
-    floats[:, 6] = 1.0
+    if orientation is None:
+        floats[:, 6] = 1.0
+    else:
+        floats[:, 3:] = orientation
     buf[:, off:] = floats.view(np.uint8).reshape(n, 56)
     raw = buf.tobytes()
     return [raw[i * total : (i + 1) * total] for i in range(n)]
+
+
+def decode_stamped_f64_cdr(datas: Sequence[bytes], count: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(stamp_ns (N,), values (N, count))`` of CDR messages laid out as a Header then ``count`` float64s.
+
+    The types of :data:`STAMPED_F64_COUNTS`, without Python loops.  Returns ``None`` when the
+    payloads do not all share one little-endian layout of that shape (then the caller uses the
+    generic decoder): a frame_id that changes length, big-endian CDR, another type.
+    """
+    if not datas:
+        return np.zeros(0, np.int64), np.zeros((0, count))
+    total = len(datas[0])
+    if total < 16 + 8 * count or any(len(d) != total for d in datas):
+        return None
+    arr = np.frombuffer(b"".join(datas), np.uint8).reshape(len(datas), total)
+    if np.any(arr[:, 0] != 0) or np.any(arr[:, 1] != 1):
+        return None
+    strlen = np.ascontiguousarray(arr[:, 12:16]).view("<u4")[:, 0]
+    body = 12 + strlen.astype(np.int64)
+    body += (-body) % 8
+    if np.any(4 + body + 8 * count != total):
+        return None
+    sec = np.ascontiguousarray(arr[:, 4:8]).view("<i4")[:, 0].astype(np.int64)
+    nsec = np.ascontiguousarray(arr[:, 8:12]).view("<u4")[:, 0].astype(np.int64)
+    values = np.ascontiguousarray(arr[:, total - 8 * count :]).view("<f8").astype(float)
+    return sec * 1_000_000_000 + nsec, values
+
+
+def decode_pose_stamped_cdr(datas: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """PoseStamped CDR payloads -> ``(stamp_ns (N,), position (N, 3), orientation (N, 4) xyzw)``.
+
+    Vectorised; ``None`` when the layout does not allow it (see :func:`decode_stamped_f64_cdr`).
+    """
+    out = decode_stamped_f64_cdr(datas, 7)
+    if out is None:
+        return None
+    stamp, v = out
+    return stamp, v[:, :3].copy(), v[:, 3:].copy()
 
 
 def decode_pose_cdr(datas: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray] | None:
@@ -116,23 +182,53 @@ def decode_pose_cdr(datas: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray] | N
     Returns ``None`` when the payloads do not all share one little-endian layout (then the caller
     uses the generic decoder).
     """
+    out = decode_pose_stamped_cdr(datas)
+    return None if out is None else (out[0], out[1])
+
+
+def decode_joint_state_cdr(datas: Sequence[bytes]) -> tuple[np.ndarray, tuple[str, ...], np.ndarray] | None:
+    """JointState CDR payloads -> ``(stamp_ns (N,), names, position (N, J))``, vectorised.
+
+    A driver publishes the same frame_id and joint names in every message, so everything before the
+    positions is the same bytes in all of them; that is checked (bytes 12 up to the first position
+    equal in every payload, equal lengths), and then the positions are a strided view.  Returns
+    ``None`` otherwise, or when a message has no positions, for the generic decoder to deal with.
+    """
     if not datas:
-        return np.zeros(0, np.int64), np.zeros((0, 3))
-    total = len(datas[0])
-    if total < 72 or any(len(d) != total for d in datas):
+        return None
+    first = datas[0]
+    total = len(first)
+    try:
+        off = 12  # past encapsulation (4) and stamp (8); CDR aligns relative to byte 4
+        (n,) = struct.unpack_from("<I", first, off)
+        off += 4 + n  # frame_id
+        off += -(off - 4) % 4
+        (count,) = struct.unpack_from("<I", first, off)
+        off += 4
+        names = []
+        for _ in range(count):
+            off += -(off - 4) % 4
+            (n,) = struct.unpack_from("<I", first, off)
+            names.append(first[off + 4 : off + 3 + n].decode())
+            off += 4 + n
+        off += -(off - 4) % 4
+        (joints,) = struct.unpack_from("<I", first, off)
+        off += 4
+        off += -(off - 4) % 8
+    except (struct.error, UnicodeDecodeError):
+        return None
+    start, end = off, off + 8 * joints
+    if joints == 0 or joints != count or end > total or first[:2] != b"\x00\x01":
+        return None
+    if any(len(d) != total for d in datas):
         return None
     arr = np.frombuffer(b"".join(datas), np.uint8).reshape(len(datas), total)
-    if np.any(arr[:, 0] != 0) or np.any(arr[:, 1] != 1):
-        return None
-    strlen = np.ascontiguousarray(arr[:, 12:16]).view("<u4")[:, 0]
-    body = 12 + strlen.astype(np.int64)
-    body += (-body) % 8
-    if np.any(4 + body + 56 != total):
+    if np.any(arr[:, 12:start] != arr[0, 12:start]) or np.any(arr[:, :2] != arr[0, :2]):
         return None
     sec = np.ascontiguousarray(arr[:, 4:8]).view("<i4")[:, 0].astype(np.int64)
     nsec = np.ascontiguousarray(arr[:, 8:12]).view("<u4")[:, 0].astype(np.int64)
-    floats = np.ascontiguousarray(arr[:, total - 56 :]).view("<f8")
-    return sec * 1_000_000_000 + nsec, floats[:, :3].copy()
+    position = np.ascontiguousarray(arr[:, start:end]).view("<f8").astype(float)
+    return sec * 1_000_000_000 + nsec, tuple(names), position
 
 
 # --------------------------------------------------------------------------------------------
