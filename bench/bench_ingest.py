@@ -23,9 +23,9 @@ from mcap_ros2.reader import read_ros2_messages
 from tqdm import tqdm
 
 from pipeline.logs.reader import read_log
+from pipeline.logs.sources import expand
 from pipeline.preprocess import AlignParams, align
 from pipeline.segment import segment
-from pipeline.stages.ingest import expand_files
 
 
 def _best(fn, repeat: int) -> tuple[float, object]:
@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--data", default="data", help="directory holding lasa/*.mcap (python -m pipeline.demos)")
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
-    files = expand_files(str(Path(args.data) / "lasa" / "*.mcap"))
+    files = [r.path for r in expand(str(Path(args.data) / "lasa" / "*.mcap"))]
 
     t, n_demos = _best(lambda: ingest_and_align(files), args.repeat)
     print(f"ingest + align, {len(files)} LASA shapes, {n_demos} demonstrations: {t:.2f} s (target < 10 s)")

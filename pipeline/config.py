@@ -48,6 +48,13 @@ def default(owner: Any, name: str, convert: Any = None) -> Any:
     return field(default_factory=lambda: (convert or (lambda v: v))(library_default(owner, name)))
 
 
+class StampSource(enum.StrEnum):
+    """Where a sample's time comes from: its message's ``header.stamp`` or the recorder's log time."""
+
+    header = "header"
+    log = "log"
+
+
 class OnTruncated(enum.StrEnum):
     """What ingest does with a truncated MCAP file (a device that lost power mid-recording)."""
 
@@ -75,7 +82,24 @@ class DataConfig:
     topics: TopicsConfig = field(default_factory=TopicsConfig)
     # Field of the button message that is true while the user records ("data" for std_msgs/Bool,
     # "grey_button" for omni_msgs/OmniButtonEvent; the key of the sample's "buttons" in JSON logs).
+    # An element of an array field is written with its index: "buttons[0]".
     button_field: str = "data"
+    # Sample times: the messages' header stamps (the device's clock) or the recorder's log time.  The
+    # demonstrations are always cut on log time, the one clock every topic shares.
+    stamp: StampSource = StampSource.header
+    # A dotted path to a Pose, Point, Vector3 or Transform inside the pose topic's message
+    # (e.g. "state.pose" of a combined state message); null: found from the message type.
+    pose_field: str | None = None
+    # Metres per unit of the pose topic's positions: 0.001 for a driver publishing millimetres (WPI's
+    # geomagic_control pose, omni_msgs/OmniState).
+    position_scale: float = 1.0
+    # The stylus frame (child_frame_id) when the pose topic is tf2_msgs/msg/TFMessage.
+    frame: str | None = None
+    # A device model (pipeline.logs.kinematics) whose forward kinematics give the pose from the joints
+    # topic, for drivers that publish no pose; null: the pose topic is read.
+    kinematics: str | None = None
+    # Directories or .msg files with the definitions of message types a bag does not carry.
+    msg_paths: list[str] = field(default_factory=list)
     on_truncated: OnTruncated = OnTruncated.salvage
     # Segments shorter than this are dropped as accidental clicks.
     min_samples: int = 20

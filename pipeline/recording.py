@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
+from scipy.spatial.transform import Rotation
 
 from pipeline import artifacts
 
@@ -157,6 +158,20 @@ def log_trace(
     log_path(rec, f"{entity}/path", p, rgb)
 
 
+#: Pen frames drawn along a demonstration, and the length of their axes (m).
+PEN_FRAMES, PEN_AXIS = 20, 0.005
+
+
+def log_pen_frames(rec: rr.RecordingStream, entity: str, x: np.ndarray, quaternion: np.ndarray) -> None:
+    """The pen's frame (x red, y green, z blue: quaternions ``(x, y, z, w)``) at a few points of a path."""
+    keep = decimated(len(x), PEN_FRAMES)
+    axes = Rotation.from_quat(np.asarray(quaternion, float)[keep]).as_matrix() * PEN_AXIS  # (K, 3, 3)
+    origins = np.repeat(as3d(x)[keep], 3, axis=0)
+    vectors = axes.transpose(0, 2, 1).reshape(-1, 3)  # the columns: each frame's x, y and z axis
+    colors = np.tile([[220, 50, 50], [50, 170, 50], [50, 90, 220]], (len(keep), 1))
+    rec.log(entity, rr.Arrows3D(origins=origins, vectors=vectors, colors=colors), static=True)
+
+
 def log_path(
     rec: rr.RecordingStream, entity: str, x: np.ndarray, rgb: tuple[int, int, int] | None = None
 ) -> None:
@@ -267,6 +282,7 @@ __all__ = [
     "log_path",
     "log_series",
     "log_strips_over",
+    "log_pen_frames",
     "log_trace",
     "write_recording",
 ]

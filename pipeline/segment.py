@@ -16,6 +16,7 @@ Two rules:
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +33,8 @@ class Demonstration:
     """One demonstration cut from a log: samples as recorded, not yet cleaned.
 
     ``t`` is in seconds on the log's clock (not shifted to 0); ``position`` in metres;
-    ``force`` (newtons) or None.
+    ``force`` (newtons) or None; ``orientation`` the pen's unit quaternions ``(x, y, z, w)`` when the
+    log has them, else None.
     """
 
     source: str
@@ -40,15 +42,20 @@ class Demonstration:
     t: np.ndarray
     position: np.ndarray
     force: np.ndarray | None
+    orientation: np.ndarray | None = None
 
 
 def button_intervals(log: HapticLog) -> list[tuple[float, float]]:
-    """(press, release) times of the log's button, in order.
+    """(press, release) times of the log's button, in order, on the log clock (``log.segment_t``).
+
+    A press never released in a log read only in part (``log.broken``: a salvaged truncation) is
+    the demonstration the cut interrupted: it is dropped with a warning naming it, and the complete
+    demonstrations before it are kept.
 
     Raises
     ------
     DataError
-        A press that is never released.
+        A press that is never released in a whole log.
     """
     order = np.argsort(log.button_t, kind="stable")
     out: list[tuple[float, float]] = []
@@ -59,10 +66,16 @@ def button_intervals(log: HapticLog) -> list[tuple[float, float]]:
         elif not pressed and start is not None:
             out.append((start, float(t)))
             start = None
-    if start is not None:
+    if start is not None and log.broken is not None:
+        warnings.warn(
+            f"{log.path}: the demonstration pressed at t = {start:.3f} s (log clock) is cut by the "
+            f"break ({log.broken}); dropped it, kept the {len(out)} complete one(s) before it",
+            stacklevel=3,
+        )
+    elif start is not None:
         raise DataError(
             f"{log.path}: button pressed at t = {start:.3f} s and never released "
-            f"(the log ends at t = {float(np.max(log.t)) if len(log.t) else 0.0:.3f} s); "
+            f"(the log ends at t = {float(np.max(log.segment_t)) if len(log.t) else 0.0:.3f} s); "
             "expected a release event"
         )
     return out
@@ -138,19 +151,22 @@ def segment(
     if by_button:
         intervals = button_intervals(log)
         how = "button press/release"
+        clock = log.segment_t  # the button's clock: never compare it with the device's stamps
     else:
         intervals = onset_intervals(log.t, log.position, onset_speed=onset_speed, **onset_kw)
         how = f"motion onset (speed > {onset_speed} m/s)"
+        clock = log.t
     if not intervals:
         raise DataError(f"{log.path}: no demonstration found by {how}")
     demos = []
     for k, (a, b) in enumerate(intervals):
-        sel = (log.t >= a) & (log.t <= b)
+        sel = (clock >= a) & (clock <= b)
         n = int(sel.sum())
         if n < min_samples:
             raise DataError(
                 f"{log.path}: demonstration {k} (t = {a:.3f} .. {b:.3f} s, by {how}) has {n} samples; "
-                f"expected at least min_samples = {min_samples}"
+                f"expected at least min_samples = {min_samples} (python -m pipeline.inspect {log.path} "
+                "shows what is cut)"
             )
         demos.append(
             Demonstration(
@@ -159,6 +175,7 @@ def segment(
                 t=log.t[sel].copy(),
                 position=log.position[sel].copy(),
                 force=None if log.force is None else log.force[sel].copy(),
+                orientation=None if log.orientation is None else log.orientation[sel].copy(),
             )
         )
     return demos

@@ -93,7 +93,10 @@ def test_reads_a_bag_written_by_mcap_ros2_writer(tmp_path):
     i = np.arange(200)
     assert_allclose(log.t, i * 1e-3, rtol=0, atol=1e-12)  # from header.stamp, not log_time
     assert_allclose(log.position, np.column_stack([0.001 * i, -0.002 * i, np.full(200, 0.5)]), rtol=0, atol=0)
-    assert_allclose(log.button_t, [0.020, 0.150], atol=1e-12)  # no header: log_time
+    # the button (no header) is on the log clock, which starts at the first pose's log time
+    assert_allclose(log.button_t, [0.0197, 0.1497], rtol=0, atol=1e-12)
+    assert_allclose(log.log_t, i * 1e-3, rtol=0, atol=1e-12)
+    assert_allclose(log.clock_offset_s, -0.3e-3, rtol=0, atol=1e-12)
     assert_array_equal(log.button_pressed, [True, False])
     assert log.topics_found["/phantom/button"] == "omni_msgs/msg/OmniButtonEvent"
     with pytest.raises(DataError, match=r"/phantom/button.*no field 'data'"):

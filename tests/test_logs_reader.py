@@ -1,5 +1,5 @@
-"""read_log (pipeline.logs.reader): CDR round trips, topics missing, unknown schemas and encodings;
-and the ingest stage's file lists (pipeline.stages.ingest.expand_files)."""
+"""read_log (pipeline.logs.reader): CDR round trips, topics missing, unknown schemas and encodings (the
+file lists are tests/test_logs_sources.py)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,6 @@ from pipeline.errors import DataError
 from pipeline.logs.haptic_log import POSE_STAMPED, Topics
 from pipeline.logs.reader import read_log
 from pipeline.logs.writer import write_log
-from pipeline.stages.ingest import expand_files
 
 from ._data_helpers import ALL_TOPICS, T0, assert_same_log, synthetic_log, write_cdr_file
 
@@ -92,17 +91,9 @@ def test_unknown_message_encoding(tmp_path):
 def test_unknown_schema_encoding(tmp_path):
     p = tmp_path / "e.mcap"
     _custom_file(p, schema_name=POSE_STAMPED, schema_encoding="ros2idl", message_encoding="cdr")
-    with pytest.raises(DataError, match=r"unknown schema encoding 'ros2idl'.*expected 'ros2msg'"):
+    with pytest.raises(
+        DataError,
+        match=r"topic /phantom/pose: cannot parse the recording's ros2idl definition "
+        r"of geometry_msgs/msg/PoseStamped",
+    ):
         read_log(p)
-
-
-# ---------------------------------------------------------------- file lists (the ingest stage's)
-
-
-def test_expand_files(tmp_path, cdr_file):
-    with pytest.raises(DataError, match=r"the pattern '.*/\*.nothing' matches no file"):
-        expand_files(str(tmp_path / "*.nothing"))
-    with pytest.raises(DataError, match="missing.mcap: no such file"):
-        expand_files([cdr_file, tmp_path / "missing.mcap"])
-    assert expand_files(str(cdr_file.parent / "*.mcap")) == [cdr_file]
-    assert expand_files([cdr_file, str(cdr_file)]) == [cdr_file]

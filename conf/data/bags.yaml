@@ -1,11 +1,12 @@
-# Your own rosbag2 MCAP recordings of a Phantom/Geomagic Touch.  Point `files` at them and name the
-# topics your driver publishes, e.g.
-#   python -m pipeline data=bags data.files='recordings/*.mcap' data.topics.pose=/phantom/pose \
-#          data.topics.button=/phantom/button data.button_field=grey_button
+# Your own recordings of a Phantom/Geomagic Touch (or any haptic device): .mcap files, rosbag2 directories
+# (MCAP or sqlite3 storage), .db3 files, ROS 1 .bag files, or folders of them.  Look first, then run:
+#   python -m pipeline.inspect recordings/ data=bags data.topics.button=/phantom/button data.button_field=grey_button
+#   python -m pipeline experiment=own data.files=[recordings/] data.topics.button=/phantom/button \
+#          data.button_field=grey_button
 defaults:
   - lasa
   - _self_
-files: [recordings/*.mcap]
+files: [recordings]
 topics:
   wrench: null    # e.g. /phantom/wrench (geometry_msgs/msg/WrenchStamped)
-  joints: null    # e.g. /phantom/joint_states (sensor_msgs/msg/JointState)
+  joints: null    # e.g. /phantom/joint_states (sensor_msgs/msg/JointState; with data.kinematics=geomagic_touch)

@@ -7,14 +7,20 @@ because the reader, the writer and the CDR codec all refer to them.
 
 Time base
 ---------
-``HapticLog.t`` is ``(header.stamp - time_origin_ns) * 1e-9`` for every message that has a header
-(PoseStamped, WrenchStamped, JointState, the JSON sample's ``stamp``) and ``(log_time -
-time_origin_ns) * 1e-9`` for messages that do not (``std_msgs/msg/Bool`` button events).
-``time_origin_ns`` is the earliest pose stamp, kept on the log so that writing it back reproduces
-the stamps to the nanosecond.  Pose samples are kept in log-time order, **not** sorted by stamp,
-so that a device clock going backwards stays visible to the ``align`` stage, which decides.
-Force and joint positions are resampled onto ``t`` by linear interpolation (held constant beyond
-their first/last sample).
+Two clocks meet in a log: each message's ``header.stamp`` (the driver's clock, which may be the
+device's own and far from the host's) and the recorder's *log time* (the host's receive time, the one
+clock every topic shares).
+
+* ``HapticLog.t`` -- the sample times, seconds since ``time_origin_ns``: header stamps by default
+  (``stamp="header"``; log time for a message without a header), or log time (``stamp="log"``).
+* ``HapticLog.log_t`` -- the same samples' log times, seconds since ``log_origin_ns``; ``None`` when
+  they are the sample times themselves (the logs :func:`pipeline.logs.writer.write_log` writes).
+* ``button_t`` is on the log clock, so that segmentation compares the button with ``log_t`` and a
+  driver's clock offset can never mis-cut a demonstration; ``clock_offset_s`` reports that offset.
+
+Pose samples are kept in file order, **not** sorted, so that a clock going backwards stays visible
+to the ``align`` stage, which decides.  Force and joint positions are resampled onto the samples by
+linear interpolation on the log clock (held constant beyond their first/last sample).
 """
 
 from __future__ import annotations
@@ -73,8 +79,21 @@ class HapticLog:
     topics_found : dict
         Every topic in the file -> its schema name.
     time_origin_ns : int
-        Absolute time (ns) of ``t = 0``; the earliest pose stamp.  (An addition to the agreed
+        Absolute time (ns) of ``t = 0``; the earliest sample time.  (An addition to the agreed
         interface, with a default, so the stamps survive a round trip to the nanosecond.)
+    orientation : ndarray (N, 4) or None
+        The pen's orientation as a unit quaternion ``(x, y, z, w)`` where the message has one.
+        Learning is position-only; the orientation is carried for the recording.
+    log_t : ndarray (N,) or None
+        Log time of each sample, seconds since ``log_origin_ns``; ``None``: equal to ``t``.
+    log_origin_ns : int or None
+        Absolute log time (ns) of ``log_t = 0``; ``None``: ``time_origin_ns``.
+    clock_offset_s : float
+        Median of (header stamp - log time) over the pose samples, seconds; 0 without stamps.
+    broken : str or None
+        Why the file could be read only in part (a salvaged truncation); ``None`` for a whole file.
+    pose_source : str
+        Where the positions come from (the pose topic and type, or the forward kinematics used).
     """
 
     path: str
@@ -87,6 +106,17 @@ class HapticLog:
     button_pressed: np.ndarray
     topics_found: dict[str, str] = field(default_factory=dict)
     time_origin_ns: int = 0
+    orientation: np.ndarray | None = None
+    log_t: np.ndarray | None = None
+    log_origin_ns: int | None = None
+    clock_offset_s: float = 0.0
+    broken: str | None = None
+    pose_source: str = ""
+
+    @property
+    def segment_t(self) -> np.ndarray:
+        """The samples' times on the log clock, the one the button is on."""
+        return self.t if self.log_t is None else self.log_t
 
 
 def stamp_dict(ns: int) -> dict[str, int]:

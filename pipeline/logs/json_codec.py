@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 from mcap.decoder import DecoderFactory as McapDecoderFactory
-from mcap.records import Message, Schema
+from mcap.records import Schema
 
 from pipeline.errors import DataError
 from pipeline.logs.haptic_log import stamp_dict
-from pipeline.logs.scan import TopicMessages
+from pipeline.logs.stream import TopicStream
 
 __all__ = [
     "HAPTIC_SAMPLE_SCHEMA",
@@ -133,7 +133,7 @@ class JsonSamples:
     buttons: list[dict]
 
 
-def _vec3(path: str, tm: TopicMessages, obj: dict, key: str, stamp: int) -> list[float]:
+def _vec3(path: str, topic: str, obj: dict, key: str, stamp: int) -> list[float]:
     v = obj.get(key)
     if (
         not isinstance(v, list)
@@ -141,24 +141,23 @@ def _vec3(path: str, tm: TopicMessages, obj: dict, key: str, stamp: int) -> list
         or not all(isinstance(a, (int, float)) and not isinstance(a, bool) for a in v)
     ):
         raise DataError(
-            f"{path}: topic {tm.topic}: field {key!r} at stamp {stamp * 1e-9:.9f} s is {v!r}; "
-            "expected 3 numbers"
+            f"{path}: topic {topic}: field {key!r} at stamp {stamp * 1e-9:.9f} s is {v!r}; expected 3 numbers"
         )
     return v
 
 
-def _sample(path: str, tm: TopicMessages, m: Message, decode: Callable[[bytes], Any]) -> tuple[dict, int]:
+def _sample(path: str, topic: str, raw: bytes, log_time: int) -> tuple[dict, int]:
     """One message as ``(object, stamp_ns)``, its JSON, stamp and field names checked."""
     try:
-        obj = decode(m.data)
+        obj = json.loads(raw)
     except ValueError as exc:
         raise DataError(
-            f"{path}: topic {tm.topic}: message at log_time {m.log_time * 1e-9:.6f} s is not JSON: {exc}"
+            f"{path}: topic {topic}: message at log_time {log_time * 1e-9:.6f} s is not JSON: {exc}"
         ) from None
     st = obj.get("stamp") if isinstance(obj, dict) else None
     if not (isinstance(st, dict) and isinstance(st.get("sec"), int) and isinstance(st.get("nanosec"), int)):
         raise DataError(
-            f"{path}: topic {tm.topic}: field 'stamp' at log_time {m.log_time * 1e-9:.6f} s is {st!r}; "
+            f"{path}: topic {topic}: field 'stamp' at log_time {log_time * 1e-9:.6f} s is {st!r}; "
             "expected {'sec': int, 'nanosec': int}"
         )
     stamp = st["sec"] * 1_000_000_000 + st["nanosec"]
@@ -166,52 +165,46 @@ def _sample(path: str, tm: TopicMessages, m: Message, decode: Callable[[bytes], 
     extra = set(obj) - allowed
     if extra:
         raise DataError(
-            f"{path}: topic {tm.topic}: unknown field(s) {sorted(extra)} at stamp {stamp * 1e-9:.9f} s; "
+            f"{path}: topic {topic}: unknown field(s) {sorted(extra)} at stamp {stamp * 1e-9:.9f} s; "
             f"expected only {sorted(allowed)}"
         )
     return obj, stamp
 
 
-def decode_samples(path: str, tm: TopicMessages) -> JsonSamples:
-    """Decode the JSON pose topic ``tm`` (schema :data:`HAPTIC_SAMPLE_SCHEMA_NAME`).
+def decode_samples(path: str, stream: TopicStream) -> JsonSamples:
+    """Decode a JSON pose topic (schema :data:`HAPTIC_SAMPLE_SCHEMA_NAME`), sample by sample.
 
     Raises
     ------
     DataError
-        Another schema; a message that is not JSON; a bad or unknown field; ``force`` in some
-        samples only (the log's force must cover every sample or none).
+        A message that is not JSON; a bad or unknown field; ``force`` in some samples only (the
+        log's force must cover every sample or none).
     """
-    if tm.schema_name != HAPTIC_SAMPLE_SCHEMA_NAME or tm.schema_encoding != SCHEMA_ENCODING:
-        raise DataError(
-            f"{path}: topic {tm.topic}: unknown schema {tm.schema_name!r} ({tm.schema_encoding!r}) for json "
-            f"messages; expected {HAPTIC_SAMPLE_SCHEMA_NAME!r} (jsonschema)"
-        )
-    n = len(tm.messages)
+    topic = stream.topic
+    n = len(stream)
     stamps = np.empty(n, np.int64)
     pos = np.empty((n, 3))
     force = np.empty((n, 3))
     has_force = np.zeros(n, bool)
     buttons: list[dict] = []
-    decode = JsonDecoderFactory().decoder_for(tm.message_encoding, tm.schema)
-    assert decode is not None
-    for i, m in enumerate(tm.messages):
-        obj, stamp = _sample(path, tm, m, decode)
+    for i, (raw, log_time) in enumerate(zip(stream.raw, stream.log_time)):
+        obj, stamp = _sample(path, topic, raw, int(log_time))
         stamps[i] = stamp
-        pos[i] = _vec3(path, tm, obj, "position", stamp)
+        pos[i] = _vec3(path, topic, obj, "position", stamp)
         if "force" in obj:
-            force[i] = _vec3(path, tm, obj, "force", stamp)
+            force[i] = _vec3(path, topic, obj, "force", stamp)
             has_force[i] = True
         b = obj.get("buttons", {})
         if not isinstance(b, dict):
             raise DataError(
-                f"{path}: topic {tm.topic}: field 'buttons' at stamp {stamp * 1e-9:.9f} s is {b!r}; "
+                f"{path}: topic {topic}: field 'buttons' at stamp {stamp * 1e-9:.9f} s is {b!r}; "
                 "expected an object of booleans"
             )
         buttons.append(b)
     if has_force.any() and not has_force.all():
         i = int(np.flatnonzero(~has_force)[0])
         raise DataError(
-            f"{path}: topic {tm.topic}: field 'force' missing at stamp {stamps[i] * 1e-9:.9f} s "
+            f"{path}: topic {topic}: field 'force' missing at stamp {stamps[i] * 1e-9:.9f} s "
             "but present in other samples"
         )
     return JsonSamples(stamps, pos, force if has_force.any() else None, buttons)

@@ -1,44 +1,55 @@
-"""Read a haptic demonstration log (ROS 2 bag or JSON MCAP) into a :class:`HapticLog`.
+"""Read a haptic demonstration recording, in any form a lab has, into a :class:`HapticLog`.
 
-Two encodings are understood:
+:func:`read_log` assembles; each step is a module of its own:
 
-* **ROS 2 bags** (rosbag2's MCAP storage): ``ros2msg`` schemas, ``cdr`` messages.  The pose topic
-  carries ``geometry_msgs/msg/PoseStamped`` (metres); the button topic ``std_msgs/msg/Bool`` or any
-  message with a boolean/integer field named by ``button_field`` (e.g. ``omni_msgs/OmniButtonEvent``
-  ``grey_button``); optionally ``geometry_msgs/msg/WrenchStamped`` and ``sensor_msgs/msg/JointState``.
-  Decoded by :mod:`pipeline.logs.cdr` (PoseStamped through its fast path when the layout allows).
-* **JSON MCAP**: one :data:`~pipeline.logs.json_codec.HAPTIC_SAMPLE_SCHEMA` message per sample on
-  the pose topic, decoded by :mod:`pipeline.logs.json_codec`.
-
-:func:`read_log` is the pipeline of the package: :mod:`pipeline.logs.scan` reads the file (CRCs,
-salvage), then each topic is decoded and put on the time base described in
-:mod:`pipeline.logs.haptic_log`.  This module only assembles; each step is a function of its own.
+1. :func:`pipeline.logs.bags.open_bag` opens the recording (an ``.mcap`` file, a rosbag2 directory
+   of either storage, a ``.db3`` or a ROS 1 ``.bag``) into per-topic streams of serialised messages
+   in file order, with the definitions to decode them (:mod:`pipeline.logs.typestore`);
+2. :mod:`pipeline.logs.shapes` reads the pose from whatever message carries it (PoseStamped,
+   PoseWithCovarianceStamped, TransformStamped, TFMessage, PointStamped, Vector3Stamped, or any message
+   with ``pose_field``), the button from any boolean or integer field (``buttons[0]`` included), the
+   wrench and the joints; a JSON MCAP's samples are read by :mod:`pipeline.logs.json_codec`;
+3. a joints-only log gets its pose from the forward kinematics of a device model
+   (:mod:`pipeline.logs.kinematics`);
+4. everything is put on the two clocks described in :mod:`pipeline.logs.haptic_log`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from pipeline.errors import DataError
-from pipeline.logs.cdr import decode_pose_cdr, header_stamp_ns, ros2_decoder
-from pipeline.logs.haptic_log import POSE_NAMES, POSE_STAMPED, HapticLog, Topics
+from pipeline.logs import shapes
+from pipeline.logs.bags import open_bag
+from pipeline.logs.haptic_log import HapticLog, Topics
 from pipeline.logs.json_codec import HAPTIC_SAMPLE_SCHEMA_NAME, button_events, decode_samples
-from pipeline.logs.scan import Scan, TopicMessages, scan_file, topic_messages, topics_found
+from pipeline.logs.kinematics import device
+from pipeline.logs.stream import BagData, TopicStream
 
 __all__ = ["read_log"]
 
+_ROLES = ("pose", "button", "wrench", "joints")
+#: The joints of a device model that place the pen; the rest (the gimbal) orient it.
+ARM_JOINTS = 3
+#: Farther than any desktop haptic device reaches (the Touch: ~0.2 m), nearer than millimetres read as m.
+MAX_REACH_M = 2.0
+
 
 @dataclass
-class _PoseTopic:
-    """The decoded pose topic; a JSON one also carries the force and button state of each sample."""
+class _Pose:
+    """The samples the positions come from, before they are put on the clocks."""
 
-    stamps: np.ndarray
+    log_time: np.ndarray
+    stamp: np.ndarray | None
     position: np.ndarray
-    force: np.ndarray | None = None
-    buttons: list[dict] | None = None
+    orientation: np.ndarray | None
+    source: str
+    force: np.ndarray | None = None  # a JSON sample carries its force ...
+    buttons: list[dict] | None = None  # ... and its button state
 
 
 def read_log(
@@ -49,186 +60,224 @@ def read_log(
     on_truncated: str = "salvage",
     required: tuple[str, ...] = ("pose",),
     pose_decoder: str = "fast",
+    stamp: str = "header",
+    pose_field: str | None = None,
+    frame: str | None = None,
+    kinematics: str | None = None,
+    msg_paths: tuple[str, ...] | list[str] = (),
+    position_scale: float = 1.0,
 ) -> HapticLog:
-    """Read a demonstration log (ROS 2 CDR or JSON MCAP).
+    """Read a demonstration recording.
 
     Parameters
     ----------
     path : str or Path
-        The ``.mcap`` file.
+        An ``.mcap``, ``.db3`` or ``.bag`` file, or a rosbag2 directory.
     topics : Topics
-        Topic names (from ``conf/data/*.yaml``).
+        Topic names (``conf/data/*.yaml``).
     button_field : str
-        Boolean (or integer) field of the button message giving "pressed"; ``data`` for
-        ``std_msgs/msg/Bool``, ``grey_button`` for ``omni_msgs/OmniButtonEvent``.  For JSON logs,
-        the key of the sample's ``buttons`` object.
+        The button message's field that is non-zero while the user records: ``data`` (std_msgs/Bool),
+        ``grey_button`` (omni_msgs/OmniButtonEvent), ``buttons[0]`` (an element of an array); for JSON
+        logs the key of the sample's ``buttons``.
     on_truncated : {"salvage", "refuse"}
-        A truncated or unfinished file (no footer): keep the messages before the break and warn
-        how many were kept, or raise :class:`DataError`.
+        A truncated or unfinished file: keep the messages before the break (the demonstration the
+        break interrupts is dropped later, by name) and warn, or raise :class:`DataError`.
     required : tuple of str
-        Names of :class:`Topics` fields that must be present (``"pose"`` always is).
+        :class:`Topics` fields that must be present (``"pose"`` always is, unless ``kinematics``).
     pose_decoder : {"fast", "generic"}
-        ``fast`` uses the vectorised PoseStamped path when the layout allows (it falls back on its
-        own); ``generic`` decodes every message with mcap-ros2-support.
-
-    Returns
-    -------
-    HapticLog
+        ``fast`` takes the vectorised PoseStamped path where the layout allows; ``generic`` decodes
+        every message.
+    stamp : {"header", "log"}
+        Sample times from the messages' header stamps (log time for a message without one) or from
+        the recorder's log time.
+    pose_field, frame : str, optional
+        A dotted path to the Pose/Point/Vector3/Transform inside the pose message; the stylus frame of
+        a TFMessage (see :func:`pipeline.logs.shapes.pose_samples`).
+    kinematics : str, optional
+        A device model of :data:`pipeline.logs.kinematics.DEVICES`: the pose is its forward kinematics
+        of the joints topic (drivers that publish no pose).
+    msg_paths : sequence of str
+        Directories or ``.msg`` files defining message types the recording does not carry.
+    position_scale : float
+        Metres per unit of the pose topic's positions (0.001 for a driver publishing millimetres).
 
     Raises
     ------
     DataError
-        Empty, not MCAP, truncated/unfinished (with ``on_truncated="refuse"``), corrupted (CRC),
-        a required topic missing (the message lists the topics present), an unknown schema or
-        encoding, a message that does not decode, a stuck JSON field.
+        Everything a recording can be wrong in (see :func:`pipeline.logs.bags.open_bag` and
+        :mod:`pipeline.logs.shapes`), a required topic missing (the message lists the topics present),
+        a JSON log without the button field.
     """
+    if pose_decoder not in ("fast", "generic"):
+        raise ValueError(f"pose_decoder must be 'fast' or 'generic', got {pose_decoder!r}")
+    if stamp not in ("header", "log"):
+        raise ValueError(f"stamp must be 'header' or 'log', got {stamp!r}")
     path = str(path)
-    scan = scan_file(path, on_truncated, stacklevel=2)  # the salvage warning names our caller
-    found = topics_found(scan)
-    _check_required(path, scan, topics, required, found)
-    pose_tm = topic_messages(scan, topics.pose)
-    assert pose_tm is not None
-    pose = _decode_pose(path, pose_tm, pose_decoder)
-    origin = int(pose.stamps.min())
-    t = (pose.stamps - origin) * 1e-9
-
-    if pose.buttons is not None:  # JSON: button events are the changes of a sample field
-        button_t, button_pressed = button_events(pose.buttons, button_field, t)
+    names = {role: getattr(topics, role) for role in _ROLES}
+    needed = {"joints"} if kinematics else {"pose"}
+    wanted = [t for t in names.values() if t]
+    # stacklevel=2: a salvage warning names the code that asked for the file, not this module
+    bag = open_bag(path, topics=wanted, msg_paths=tuple(msg_paths), on_truncated=on_truncated, stacklevel=2)
+    if kinematics:  # the pose is computed, so its topic may be absent (a joints-only driver)
+        required = tuple(r for r in required if r != "pose")
+    for role in sorted(needed | set(required)):
+        _require(bag, role, names)
+    if kinematics:
+        pose = _forward_kinematics(path, bag.topics[names["joints"]], kinematics, pose_decoder == "fast")
     else:
-        button_t, button_pressed = _ros2_button_events(path, scan, topics.button, button_field, origin)
-    force = pose.force
-    if force is None:
-        force = _wrench_force(path, scan, topics.wrench, origin, t)
-    joints, joint_names = _joint_positions(path, scan, topics.joints, origin, t)
+        pose = _pose(path, bag.topics[names["pose"]], pose_decoder, pose_field, frame)
+        if position_scale != 1.0:
+            pose.position = pose.position * position_scale
+
+    sample_ns = pose.stamp if stamp == "header" and pose.stamp is not None else pose.log_time
+    origin, log_origin = int(sample_ns.min()), int(pose.log_time.min())
+    log_t = (pose.log_time - log_origin) * 1e-9
+    offset = 0.0 if pose.stamp is None else float(np.median(pose.stamp - pose.log_time)) * 1e-9
+
+    if pose.buttons is not None:  # JSON: the button events are changes of a field of the samples
+        _check_json_button(path, names["pose"], pose.buttons, button_field)
+        button_t, button_pressed = button_events(pose.buttons, button_field, log_t)
+    else:
+        button_t, button_pressed = _button_events(path, bag, names["button"], button_field, log_origin)
+    fast = pose_decoder == "fast"
+    force = pose.force if pose.force is not None else _force(path, bag, names["wrench"], pose.log_time, fast)
+    joints, joint_names = _joints(path, bag, names["joints"], pose.log_time, fast)
+    _check_units(path, pose)
+    same_clock = np.array_equal(sample_ns, pose.log_time)
     return HapticLog(
         path=path,
-        t=t,
+        t=(sample_ns - origin) * 1e-9,
         position=pose.position,
         force=force,
         joints=joints,
         joint_names=joint_names,
         button_t=button_t,
         button_pressed=button_pressed,
-        topics_found=found,
+        topics_found=bag.types(),
         time_origin_ns=origin,
+        orientation=pose.orientation,
+        log_t=None if same_clock else log_t,
+        log_origin_ns=None if same_clock else log_origin,
+        clock_offset_s=offset,
+        broken=bag.broken,
+        pose_source=pose.source,
     )
 
 
-def _check_required(
-    path: str, scan: Scan, topics: Topics, required: tuple[str, ...], found: dict[str, str]
-) -> None:
-    """Refuse a file that lacks the pose topic or a ``required`` one, listing what it has."""
-    names = {"pose": topics.pose, "button": topics.button, "wrench": topics.wrench, "joints": topics.joints}
-    for key in ("pose",) + tuple(k for k in required if k != "pose"):
-        if key not in names:
-            raise ValueError(f"required names a Topics field; got {key!r}, expected one of {sorted(names)}")
-        topic = names[key]
-        tm = topic_messages(scan, topic) if topic else None
-        if tm is None or not tm.messages:
-            have = ", ".join(f"{k} [{v}]" for k, v in found.items()) or "none"
-            raise DataError(
-                f"{path}: {key} topic {topic!r} not found (or has no messages); topics in the file: {have}"
-            )
-
-
-def _decode_pose(path: str, tm: TopicMessages, pose_decoder: str) -> _PoseTopic:
-    """Stamps and positions of the pose topic; for JSON also its force and buttons.
-
-    A CDR topic leaves ``force`` and ``buttons`` ``None``: those come from their own topics.
-    """
-    if tm.message_encoding == "json":
-        s = decode_samples(path, tm)
-        return _PoseTopic(s.stamps, s.position, s.force, s.buttons)
-    if tm.message_encoding == "cdr" and tm.schema_name not in POSE_NAMES:
+def _require(bag: BagData, role: str, names: dict[str, str | None]) -> None:
+    """Refuse a recording that lacks the topic of ``role``, listing the topics it has."""
+    if role not in names:
+        raise ValueError(f"required names a Topics field; got {role!r}, expected one of {list(names)}")
+    topic = names[role]
+    stream = bag.topics.get(topic) if topic else None
+    if stream is None or len(stream) == 0:
+        have = ", ".join(f"{k} [{v}]" for k, v in bag.types().items()) or "none"
+        key = f"data.topics.{role}"
         raise DataError(
-            f"{path}: topic {tm.topic}: unknown schema {tm.schema_name!r}; expected {POSE_STAMPED} (cdr) "
-            f"or {HAPTIC_SAMPLE_SCHEMA_NAME} (json)"
+            f"{bag.path}: {role} topic {topic!r} not found (or has no messages); topics in the file: {have}. "
+            f"Set {key} (python -m pipeline.inspect {bag.path} lists them)"
         )
-    dec = ros2_decoder(path, tm)  # also validates encodings
-    if pose_decoder == "fast":
-        fast = decode_pose_cdr([m.data for m in tm.messages])
-        if fast is not None:
-            return _PoseTopic(fast[0], fast[1])
-    elif pose_decoder != "generic":
-        raise ValueError(f"pose_decoder must be 'fast' or 'generic', got {pose_decoder!r}")
-    n = len(tm.messages)
-    stamps = np.empty(n, np.int64)
-    pos = np.empty((n, 3))
-    for i, m in enumerate(tm.messages):
-        msg = dec(m.data, m)
-        stamps[i] = header_stamp_ns(msg)
-        p = msg.pose.position
-        pos[i] = (p.x, p.y, p.z)
-    return _PoseTopic(stamps, pos)
 
 
-def _ros2_button_events(
-    path: str, scan: Scan, topic: str | None, button_field: str, origin: int
+def _pose(path: str, stream: TopicStream, decoder: str, pose_field: str | None, frame: str | None) -> _Pose:
+    if stream.encoding == "json":
+        if stream.msgtype != HAPTIC_SAMPLE_SCHEMA_NAME:
+            raise DataError(
+                f"{path}: topic {stream.topic}: unknown schema {stream.msgtype!r} for json messages; "
+                f"expected {HAPTIC_SAMPLE_SCHEMA_NAME!r} (jsonschema)"
+            )
+        s = decode_samples(path, stream)
+        return _Pose(stream.log_time, s.stamps, s.position, None, _source(stream), s.force, s.buttons)
+    p = shapes.pose_samples(stream, path=path, pose_field=pose_field, frame=frame, fast=decoder == "fast")
+    source = _source(stream, pose_field)
+    if p.frame is not None:
+        source += f", frame {p.frame} ({p.skipped} message(s) without it skipped)"
+    return _Pose(p.log_time, p.stamp, p.position, p.orientation, source)
+
+
+def _source(stream: TopicStream, field: str | None = None) -> str:
+    return f"{stream.msgtype} on {stream.topic}" + (f", field {field}" if field else "")
+
+
+def _check_units(path: str, pose: _Pose) -> None:
+    """Refuse positions no haptic device reaches: a driver publishing millimetres (WPI's ``pose``,
+    ``omni_msgs/OmniState``) read as metres would otherwise give a skill a thousand times too big."""
+    reach = float(np.nanmax(np.abs(pose.position))) if len(pose.position) else 0.0
+    if reach > MAX_REACH_M:
+        raise DataError(
+            f"{path}: the positions ({pose.source}) reach {reach:.1f} m from the origin; a haptic device's "
+            f"workspace is within {MAX_REACH_M} m. Does the driver publish millimetres? Then set "
+            "data.position_scale=0.001, or take the joints through data.kinematics"
+        )
+
+
+def _forward_kinematics(path: str, stream: TopicStream, model: str, fast: bool) -> _Pose:
+    """The pose of a joints-only log: the device model's forward kinematics of each joint sample."""
+    dev = device(model)
+    js = shapes.joint_samples(stream, path=path, fast=fast)
+    q = _driver_order(path, stream.topic, js.names, js.position, dev.joint_names)
+    position, orientation = dev.forward(q)
+    source = f"forward kinematics ({dev.name}) of {stream.topic}"
+    return _Pose(js.log_time, js.stamp, position, orientation, source)
+
+
+def _driver_order(
+    path: str, topic: str, names: tuple[str, ...], q: np.ndarray, expected: tuple[str, ...]
+) -> np.ndarray:
+    """The joint columns in the device model's order, by name: all of them when the message has the
+    gimbal's too (position and orientation), else the arm's three (position only)."""
+    arm = expected[:ARM_JOINTS]
+    missing = [n for n in arm if n not in names]
+    if missing:
+        raise DataError(
+            f"{path}: topic {topic}: joints {missing} of the device model are not in the message "
+            f"(it names {list(names)}); expected {list(expected)} (at least the first {ARM_JOINTS})"
+        )
+    use = expected if all(n in names for n in expected) else arm
+    return q[:, [names.index(n) for n in use]]
+
+
+def _check_json_button(path: str, topic: str | None, buttons: list[dict], field: str) -> None:
+    """A JSON log whose samples carry buttons, but not ``field``, is a wrong field, not 'no button'."""
+    keys = sorted({k for b in buttons for k in b})
+    if keys and field not in keys:
+        raise DataError(
+            f"{path}: topic {topic}: the samples' buttons have no key {field!r}; they have {keys}. "
+            f"Set data.button_field to one of them"
+        )
+
+
+def _button_events(
+    path: str, bag: BagData, topic: str | None, field: str, log_origin: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(button_t, button_pressed)`` from a button topic, sorted by time; empty without one.
-
-    The time is the header stamp when the message has a header, else its log time.
-    """
-    if not topic or (tm := topic_messages(scan, topic)) is None:
+    """``(button_t, button_pressed)`` on the log clock, in log-time order; empty without a topic."""
+    if not topic or (stream := bag.topics.get(topic)) is None or len(stream) == 0:
         return np.zeros(0), np.zeros(0, bool)
-    dec = ros2_decoder(path, tm)
-    bt, bp = [], []
-    for m in tm.messages:
-        msg = dec(m.data, m)
-        if not hasattr(msg, button_field):
-            raise DataError(
-                f"{path}: topic {topic}: message {tm.schema_name} at log_time {m.log_time * 1e-9:.6f} s "
-                f"has no field {button_field!r}; expected a boolean field (set button_field)"
-            )
-        bt.append(header_stamp_ns(msg) if hasattr(msg, "header") else m.log_time)
-        bp.append(bool(getattr(msg, button_field)))
-    order = np.argsort(np.asarray(bt, np.int64), kind="stable")
-    return (np.asarray(bt, np.int64)[order] - origin) * 1e-9, np.asarray(bp, bool)[order]
+    b = shapes.button_samples(stream, field, path=path)
+    order = np.argsort(b.log_time, kind="stable")
+    return (b.log_time[order] - log_origin) * 1e-9, np.asarray(b.pressed, bool)[order]
 
 
-def _wrench_force(path: str, scan: Scan, topic: str | None, origin: int, t: np.ndarray) -> np.ndarray | None:
-    """Force (N, 3) of a WrenchStamped topic resampled onto ``t``; ``None`` without one."""
-    if not topic or (tm := topic_messages(scan, topic)) is None or not tm.messages:
+def _force(path: str, bag: BagData, topic: str | None, log_time: np.ndarray, fast: bool) -> np.ndarray | None:
+    if not topic or (stream := bag.topics.get(topic)) is None or len(stream) == 0:
         return None
-    dec = ros2_decoder(path, tm)
-    ws, wf = [], []
-    for m in tm.messages:
-        msg = dec(m.data, m)
-        ws.append(header_stamp_ns(msg))
-        f = msg.wrench.force
-        wf.append((f.x, f.y, f.z))
-    return _resample((np.asarray(ws, np.int64) - origin) * 1e-9, np.asarray(wf, float), t)
+    w = shapes.wrench_samples(stream, path=path, fast=fast)
+    return _resample(w.log_time, w.force, log_time)
 
 
-def _joint_positions(
-    path: str, scan: Scan, topic: str | None, origin: int, t: np.ndarray
+def _joints(
+    path: str, bag: BagData, topic: str | None, log_time: np.ndarray, fast: bool
 ) -> tuple[np.ndarray | None, tuple[str, ...]]:
-    """``(joints (N, J) resampled onto t, joint names)`` of a JointState topic; ``(None, ())`` without.
-
-    Raises :class:`DataError` when the joint names change: the columns would mean different joints.
-    """
-    if not topic or (tm := topic_messages(scan, topic)) is None or not tm.messages:
+    if not topic or (stream := bag.topics.get(topic)) is None or len(stream) == 0:
         return None, ()
-    dec = ros2_decoder(path, tm)
-    joint_names: tuple[str, ...] = ()
-    js, jq = [], []
-    for m in tm.messages:
-        msg = dec(m.data, m)
-        names_m = tuple(msg.name)
-        if not joint_names:
-            joint_names = names_m
-        elif names_m != joint_names:
-            raise DataError(
-                f"{path}: topic {topic}: joint names change at stamp {header_stamp_ns(msg) * 1e-9:.9f} s "
-                f"({names_m} after {joint_names}); expected a fixed set"
-            )
-        js.append(header_stamp_ns(msg))
-        jq.append(list(msg.position))
-    return _resample((np.asarray(js, np.int64) - origin) * 1e-9, np.asarray(jq, float), t), joint_names
+    js = shapes.joint_samples(stream, path=path, fast=fast)
+    return _resample(js.log_time, js.position, log_time), js.names
 
 
-def _resample(t_src: np.ndarray, v: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Each column of ``v`` (sampled at ``t_src``) linearly interpolated onto ``t``, held at the ends."""
-    order = np.argsort(t_src, kind="stable")
-    ts, vs = t_src[order], v[order]
-    return np.column_stack([np.interp(t, ts, vs[:, j]) for j in range(vs.shape[1])])
+def _resample(src_ns: np.ndarray, v: np.ndarray, at_ns: np.ndarray) -> np.ndarray:
+    """Each column of ``v`` (at log times ``src_ns``) interpolated onto ``at_ns``, held at the ends."""
+    order = np.argsort(src_ns, kind="stable")
+    base = int(min(src_ns.min(), at_ns.min()))  # float seconds from a near origin keep ns resolution
+    ts, at = (src_ns[order] - base) * 1e-9, (at_ns - base) * 1e-9
+    vs: Any = v[order]
+    return np.column_stack([np.interp(at, ts, vs[:, j]) for j in range(vs.shape[1])])

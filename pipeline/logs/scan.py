@@ -41,6 +41,9 @@ __all__ = [
 ]
 
 _MAGIC = b"\x89MCAP0\r\n"
+# A Footer record: opcode 0x02, length 20 (summary start, summary offset start, summary CRC).
+_FOOTER_OPCODE = 0x02
+_FOOTER_RECORD = 1 + 8 + 20
 
 
 @dataclass
@@ -97,6 +100,8 @@ def read_file(path: str) -> bytes:
         raise DataError(f"{path}: no such file; expected an MCAP log") from None
     except IsADirectoryError:
         raise DataError(f"{path}: is a directory; expected an MCAP log file") from None
+    except PermissionError:
+        raise DataError(f"{path}: permission denied: the file cannot be read by this user") from None
 
 
 def scan_file(path: str, on_truncated: str, *, stacklevel: int = 1) -> Scan:
@@ -124,6 +129,10 @@ def scan_file(path: str, on_truncated: str, *, stacklevel: int = 1) -> Scan:
         raise ValueError(f"on_truncated must be 'salvage' or 'refuse', got {on_truncated!r}")
     scan = scan_bytes(path, read_file(path))
     if scan.broken is not None:
+        if not scan.channels:
+            # Nothing of the recording survives the break: say so, rather than let the reader
+            # report the pose topic missing from a file that was merely cut in its header.
+            raise DataError(f"{scan.broken}; no channel or message lies before the break, nothing to salvage")
         if on_truncated == "refuse":
             raise DataError(scan.broken + " (on_truncated='refuse')")
         warnings.warn(
@@ -150,6 +159,7 @@ def classify_break(path: str, raw: bytes, offset: int, exc: BaseException) -> tu
     is ``"unfinished"``, ``"truncated"`` or ``"corrupted"`` (see the module doc).
     """
     size = len(raw)
+    offset = max(offset, len(_MAGIC))  # the first read takes the magic with the Header record
     if offset >= size:
         return "unfinished", (
             f"{path}: unfinished MCAP file: no footer (the file ends cleanly at byte {size} after "
@@ -162,6 +172,14 @@ def classify_break(path: str, raw: bytes, offset: int, exc: BaseException) -> tu
         )
     opcode = raw[offset]
     (length,) = struct.unpack_from("<Q", raw, offset + 1)
+    if offset + 9 + length > size and _ends_whole(raw):
+        # The file still ends with its footer and closing magic, so it was not cut short: the
+        # length itself is damaged, and salvaging would silently drop the rest of a whole file.
+        return "corrupted", (
+            f"{path}: corrupted MCAP record at byte offset {offset} (opcode 0x{opcode:02x}): it declares "
+            f"{length} bytes, past the end of the file at byte {size}, yet the file ends with a whole "
+            "footer; a damaged length, not a truncation"
+        )
     if offset + 9 + length > size:
         return "truncated", (
             f"{path}: truncated MCAP file: the record at byte offset {offset} (opcode 0x{opcode:02x}) "
@@ -169,6 +187,25 @@ def classify_break(path: str, raw: bytes, offset: int, exc: BaseException) -> tu
         )
     return "corrupted", (
         f"{path}: corrupted MCAP record at byte offset {offset} (opcode 0x{opcode:02x}): {exc}"
+    )
+
+
+def _runs_past_end(raw: bytes, offset: int) -> bool:
+    """Whether the record starting at ``offset`` declares more bytes than the file has."""
+    if offset < len(_MAGIC):
+        return False
+    (length,) = struct.unpack_from("<Q", raw, offset + 1)
+    return offset + 9 + length > len(raw)
+
+
+def _ends_whole(raw: bytes) -> bool:
+    """Whether ``raw`` ends with a Footer record and the closing magic, as a finished file does."""
+    footer = len(raw) - len(_MAGIC) - _FOOTER_RECORD
+    return (
+        footer >= len(_MAGIC)
+        and raw[-len(_MAGIC) :] == _MAGIC
+        and raw[footer] == _FOOTER_OPCODE
+        and struct.unpack_from("<Q", raw, footer + 1)[0] == _FOOTER_RECORD - 9
     )
 
 
@@ -180,7 +217,7 @@ def _keep_chunk(path: str, scan: Scan, chunk: Chunk, offset: int) -> None:
         raise DataError(f"{path}: corrupted chunk at byte offset {offset}: CRC mismatch ({exc})") from None
     except Exception as exc:  # noqa: BLE001 - e.g. zstd refusing a damaged frame
         raise DataError(
-            f"{path}: corrupted chunk at byte offset {offset}: cannot decompress ({exc})"
+            f"{path}: corrupted chunk at byte offset {offset}: cannot decompress or parse its records ({exc})"
         ) from None
     for r in inner:
         scan.keep(r)
@@ -213,6 +250,13 @@ def scan_bytes(path: str, raw: bytes) -> Scan:
             ) from None
         except Exception as exc:  # noqa: BLE001 - every reader failure becomes a located DataError
             kind, what = classify_break(path, raw, offset, exc)
+            if kind == "corrupted":
+                raise DataError(what) from None
+            scan.broken = what
+            break
+        if _runs_past_end(raw, offset):
+            # The reader hands back a short read as a record; the declared length says it is not whole.
+            kind, what = classify_break(path, raw, offset, EOFError("record runs past the end of the file"))
             if kind == "corrupted":
                 raise DataError(what) from None
             scan.broken = what

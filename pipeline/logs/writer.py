@@ -63,7 +63,8 @@ def write_log(
     """Write a log as a rosbag2-style (``encoding="cdr"``) or JSON (``encoding="json"``) MCAP.
 
     Deterministic: every ``log_time``/``publish_time`` is the sample's stamp
-    (``log.time_origin_ns + round(t * 1e9)``), no wall clock is read, so the same log gives the
+    (``log.time_origin_ns + round(t * 1e9)``) -- or its ``log_t`` when the log has its own log clock
+    -- and the button's events are on the log clock; no wall clock is read, so the same log gives the
     same bytes.  Pose orientation is written as the identity (the log holds positions only).
     Chunks carry CRCs, the data section a CRC, the summary chunk indexes and statistics; there are
     no per-message index records (16 uncompressed bytes a message; readers do not need them).
@@ -95,7 +96,9 @@ def write_log(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     stamps = log.time_origin_ns + np.round(np.asarray(log.t, float) * 1e9).astype(np.int64)
-    bstamps = log.time_origin_ns + np.round(np.asarray(log.button_t, float) * 1e9).astype(np.int64)
+    log_origin = log.time_origin_ns if log.log_origin_ns is None else log.log_origin_ns
+    log_times = stamps if log.log_t is None else log_origin + _ns(log.log_t)
+    bstamps = log_origin + _ns(log.button_t)  # the button is on the log clock
     pressed = np.asarray(log.button_pressed, bool)
     position = np.asarray(log.position, float)
     with open(path, "wb") as fh:
@@ -117,13 +120,17 @@ def write_log(
                 frame_id=frame_id,
                 button_field=button_field if topics.button else None,
             )
-            out: list[_Out] = [(int(s), 0, cid, d) for s, d in zip(stamps, payloads)]
+            out: list[_Out] = [(int(s), 0, cid, d) for s, d in zip(log_times, payloads)]
         else:
-            out = _cdr_messages(w, log, topics, stamps, bstamps, pressed, position, frame_id)
+            out = _cdr_messages(w, log, topics, stamps, log_times, bstamps, pressed, position, frame_id)
         _add_in_time_order(w, out)
         for name, data in (metadata or {}).items():
             w.add_metadata(name, data)
         w.finish()
+
+
+def _ns(seconds: np.ndarray) -> np.ndarray:
+    return np.round(np.asarray(seconds, float) * 1e9).astype(np.int64)
 
 
 def _start(fh: IO[bytes], encoding: str, compression: str, chunk_size: int) -> McapWriter:
@@ -155,6 +162,7 @@ def _cdr_messages(
     log: HapticLog,
     topics: Topics,
     stamps: np.ndarray,
+    log_times: np.ndarray,
     bstamps: np.ndarray,
     pressed: np.ndarray,
     position: np.ndarray,
@@ -163,40 +171,49 @@ def _cdr_messages(
     """Register the ROS 2 channels the log fills and encode their messages (unsorted)."""
     cid = _ros2_channel(w, topics.pose, POSE_STAMPED)
     poses = encode_pose_cdr(stamps, position, frame_id)
-    out: list[_Out] = [(int(s), 0, cid, d) for s, d in zip(stamps, poses)]
+    out: list[_Out] = [(int(s), 0, cid, d) for s, d in zip(log_times, poses)]
     if topics.button and len(bstamps):
         bid, enc = _ros2_channel(w, topics.button, BOOL), ros2_encoder(BOOL)
         out.extend((int(s), 1, bid, enc({"data": bool(p)})) for s, p in zip(bstamps, pressed))
     if topics.wrench and log.force is not None:
         wid = _ros2_channel(w, topics.wrench, WRENCH_STAMPED)
-        out.extend(_wrench_messages(wid, ros2_encoder(WRENCH_STAMPED), stamps, log.force, frame_id))
+        out.extend(
+            _wrench_messages(wid, ros2_encoder(WRENCH_STAMPED), stamps, log_times, log.force, frame_id)
+        )
     if topics.joints and log.joints is not None:
         jid = _ros2_channel(w, topics.joints, JOINT_STATE)
-        out.extend(_joint_messages(jid, ros2_encoder(JOINT_STATE), stamps, log.joints, log.joint_names))
+        out.extend(
+            _joint_messages(jid, ros2_encoder(JOINT_STATE), stamps, log_times, log.joints, log.joint_names)
+        )
     return out
 
 
 def _wrench_messages(
-    wid: int, enc: Callable, stamps: np.ndarray, force: np.ndarray, frame_id: str
+    wid: int, enc: Callable, stamps: np.ndarray, log_times: np.ndarray, force: np.ndarray, frame_id: str
 ) -> list[_Out]:
     """WrenchStamped messages of the force samples (torque zero: the log holds forces only)."""
     zero = {"x": 0.0, "y": 0.0, "z": 0.0}
     out: list[_Out] = []
-    for s, f in zip(stamps, np.asarray(force, float)):
+    for s, lt, f in zip(stamps, log_times, np.asarray(force, float)):
         msg = {
             "header": {"stamp": stamp_dict(s), "frame_id": frame_id},
             "wrench": {"force": dict(zip("xyz", map(float, f))), "torque": zero},
         }
-        out.append((int(s), 2, wid, enc(msg)))
+        out.append((int(lt), 2, wid, enc(msg)))
     return out
 
 
 def _joint_messages(
-    jid: int, enc: Callable, stamps: np.ndarray, joints: np.ndarray, names: tuple[str, ...]
+    jid: int,
+    enc: Callable,
+    stamps: np.ndarray,
+    log_times: np.ndarray,
+    joints: np.ndarray,
+    names: tuple[str, ...],
 ) -> list[_Out]:
     """JointState messages of the joint samples (positions only; velocity and effort empty)."""
     out: list[_Out] = []
-    for s, q in zip(stamps, np.asarray(joints, float)):
+    for s, lt, q in zip(stamps, log_times, np.asarray(joints, float)):
         msg = {
             "header": {"stamp": stamp_dict(s), "frame_id": ""},
             "name": list(names),
@@ -204,7 +221,7 @@ def _joint_messages(
             "velocity": [],
             "effort": [],
         }
-        out.append((int(s), 3, jid, enc(msg)))
+        out.append((int(lt), 3, jid, enc(msg)))
     return out
 
 

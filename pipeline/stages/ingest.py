@@ -1,16 +1,15 @@
 """Stage ``ingest``: haptic logs -> segmented demonstrations.
 
-Reads every file matched by ``data.files`` with the topics of ``data.topics``, cuts each log into
-demonstrations (button pressed, or motion onset without a button) and keeps those of ``data.cases`` /
-``data.demos``.  Artifact: :mod:`pipeline.contracts.demos`.
+Reads every recording ``data.files`` names (:mod:`pipeline.logs.sources`: files, rosbag2 directories,
+globs; each once, each its own case) with the topics of ``data.topics``, cuts each into demonstrations
+(button pressed, or motion onset without a button) and keeps those of ``data.cases`` / ``data.demos``.
+Artifact: :mod:`pipeline.contracts.demos`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import glob
 import logging
-from collections.abc import Iterable
 from pathlib import Path
 
 import rerun.blueprint as rrb
@@ -20,80 +19,63 @@ from pipeline import segment
 from pipeline.contracts import demos as demos_contract
 from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
-from pipeline.logs.haptic_log import Topics
-from pipeline.logs.reader import read_log
+from pipeline.logs.sources import Recording, expand
 from pipeline.progress import progress
-from pipeline.recording import log_trace, spatial3d
+from pipeline.reading import read_recording
+from pipeline.recording import log_pen_frames, log_trace, spatial3d
 
 log = logging.getLogger(__name__)
 
 ROOT = "/ingest"
 
 
-def expand_files(pattern_or_list: str | Path | Iterable[str | Path]) -> list[Path]:
-    """Expand a glob (or a list of globs/paths) into a sorted list of existing files.
-
-    Raises
-    ------
-    DataError
-        A pattern that matches no file, or a named file that does not exist.
-    """
-    items = [pattern_or_list] if isinstance(pattern_or_list, (str, Path)) else list(pattern_or_list)
-    if not items:
-        raise DataError("no log files given: the file list is empty")
-    found: list[Path] = []
-    for item in items:
-        s = str(item)
-        if glob.has_magic(s):
-            hits = sorted(Path(p) for p in glob.glob(s, recursive=True) if Path(p).is_file())
-            if not hits:
-                raise DataError(f"the pattern {s!r} matches no file")
-            found.extend(hits)
-        elif Path(s).is_file():
-            found.append(Path(s))
-        else:
-            raise DataError(f"{s}: no such file (expected an MCAP log)")
-    return list(dict.fromkeys(found))
-
-
-def source_name(path: str | Path) -> str:
-    """The case a log belongs to: its file stem (``data/lasa/Angle.mcap`` -> ``Angle``)."""
-    return Path(path).stem
-
-
-def _inputs(data: DictConfig) -> list[Path]:
-    files = expand_files(data.files if isinstance(data.files, str) else list(data.files))
+def _inputs(data: DictConfig) -> list[Recording]:
+    recordings = expand(data.files if isinstance(data.files, str) else list(data.files))
     if data.cases is None:
-        return files
+        return recordings
     wanted = set(data.cases)
-    files = [f for f in files if source_name(f) in wanted]
-    missing = wanted - {source_name(f) for f in files}
+    kept = [r for r in recordings if r.case in wanted]
+    missing = wanted - {r.case for r in kept}
     if missing:
-        raise DataError(f"data.cases names {sorted(missing)}, but no file of data.files has that stem")
-    return files
+        raise DataError(
+            f"data.cases names {sorted(missing)}, but no recording of data.files is that case; "
+            f"the cases are {sorted(r.case for r in recordings)}"
+        )
+    return kept
 
 
 def run(ctx: StageContext) -> list[Path]:
     data = ctx.cfg.data
-    files = _inputs(data)
-    topics = Topics(**{k: data.topics[k] for k in ("pose", "button", "wrench", "joints")})
+    recordings = _inputs(data)
     kept_demos: list[segment.Demonstration] = []
-    for path in progress(files, desc="ingest", unit="log", enabled=ctx.progress):
-        hlog = read_log(path, topics, button_field=data.button_field, on_truncated=data.on_truncated.value)
+    for rec in progress(recordings, desc="ingest", unit="log", enabled=ctx.progress):
+        hlog = read_recording(rec, data)
         demos = segment.segment(hlog, min_samples=data.min_samples)
         kept = [d for d in demos if data.demos is None or d.index in set(data.demos)]
-        log.info("ingest: %s -> %d demonstrations (%d kept)", path, len(demos), len(kept))
-        # The case is the file stem, whatever `segment` puts in `source` (it may be the full path).
-        kept_demos += [dataclasses.replace(d, source=source_name(path)) for d in kept]
+        log.info(
+            "ingest: %s (%s) -> %d demonstrations (%d kept); header stamps - log time = %.3f s",
+            rec.path,
+            hlog.pose_source,
+            len(demos),
+            len(kept),
+            hlog.clock_offset_s,
+        )
+        kept_demos += [dataclasses.replace(d, source=rec.case) for d in kept]
     if not kept_demos:
-        raise DataError(f"no demonstration found in {len(files)} file(s) of data.files={data.files}")
+        raise DataError(
+            f"no demonstration found in {len(recordings)} recording(s) of data.files={data.files}"
+        )
     return [demos_contract.save(ctx.out, kept_demos)]
 
 
 def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
-    """``/ingest/<source>/<index>``: the raw pen-tip position over timeline ``time``."""
+    """``/ingest/<source>/<index>``: the raw pen-tip position over timeline ``time``, and the pen's frame
+    along it (``.../pen``) where the log has an orientation."""
     for demo in demos_contract.load(stage_dir):
-        log_trace(rec, f"{ROOT}/{demo.source}/{demo.index}", demo.t, demo.position)
+        entity = f"{ROOT}/{demo.source}/{demo.index}"
+        log_trace(rec, entity, demo.t, demo.position)
+        if demo.orientation is not None:
+            log_pen_frames(rec, f"{entity}/pen", demo.position, demo.orientation)
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
