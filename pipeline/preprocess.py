@@ -15,8 +15,17 @@
    sections, run forwards and backwards (``scipy.signal.sosfiltfilt``), so it delays nothing; the
    idle time still on both ends absorbs the edge transients before it is trimmed.  Skipped (and
    reported) when the cutoff is not below Nyquist.
-6. **Idle trim**: keep from the first to the last grid point whose filtered speed exceeds
-   ``idle_speed``.
+6. **Idle trim**: cut the waiting at both ends, never the slow approach to a rest
+   (:func:`rest_start`).  The final rest is the longest tail of the filtered grid that lies within
+   ``rest_tol`` of its own mean ``p`` (leaving out the last ``1 / (2 cutoff_hz)`` seconds, where
+   the filter converges to the last raw sample); the demonstration is kept up to the first point
+   of that tail that comes as close to ``p`` as the median point of the rest does -- so the goal
+   ``x[-1]`` lies within the filtered sensor noise of the rest position, and a slow final approach
+   (below ``idle_speed`` but still moving) is kept.  The head is trimmed the same way, mirrored.
+   A demonstration with no motion faster than ``idle_speed`` is refused.  ``trim="speed"`` is the
+   rule before it (results as before, bit for bit): keep from the first to the last grid point whose
+   filtered speed exceeds ``idle_speed`` -- which cuts a slow approach and moves the goal (on the
+   committed logs by up to 1 mm).
 7. **Resample** the trimmed span onto ``n_samples`` uniform points (the same spline through the
    filtered grid), time shifted to start at 0; ``report["t_start"]`` is where it started on the
    log's clock.
@@ -42,7 +51,21 @@ from scipy.signal import butter, savgol_filter, sosfiltfilt
 from pipeline.errors import DataError
 from pipeline.segment import Demonstration
 
-__all__ = ["AlignParams", "AlignedDemo", "align", "align_styles", "rotation_between"]
+__all__ = [
+    "DERIVATIVES",
+    "TRIMS",
+    "AlignParams",
+    "AlignedDemo",
+    "align",
+    "align_styles",
+    "rest_start",
+    "rotation_between",
+]
+
+#: The ways :func:`align` differentiates (``AlignParams.derivative``; module docstring, step 8).
+DERIVATIVES = ("savgol", "spline")
+#: The idle-trim rules of :func:`align` (``AlignParams.trim``; module docstring, step 6).
+TRIMS = ("rest", "speed")
 
 
 @dataclass
@@ -63,7 +86,21 @@ class AlignParams:
     filter_order : int
         Butterworth order (the forward-backward pass doubles it). Default 4.
     idle_speed : float
-        Speed below which the ends are idle and trimmed, m/s. Default 0.005.
+        A demonstration must move faster than this somewhere, m/s; with ``trim="speed"`` the ends
+        slower than it are trimmed. Default 0.005.
+    trim : {"rest", "speed"}
+        Idle-trim rule (step 6): cut the waiting at rest (default), or everything slower than
+        ``idle_speed`` at the ends (the rule before; it moves the goal of a slow approach).
+    rest_tol : float
+        Sensor noise scale, m: at an end of the demonstration, the positions within it of their
+        mean are the pen at rest, whose waiting is trimmed (``trim="rest"``, step 6).  Default
+        7.5e-5 (0.075 mm = 3 x the 0.02 mm per-axis noise of a sample + one 2^-16 m quantum,
+        0.015 mm, of the committed logs).  It must hold a rest's filtered scatter, about one raw
+        sample's noise at the LASA logs' 115-230 Hz (a 20 Hz cutoff barely filters there): at
+        0.05 mm some committed rests are found only in part and some waiting is kept; at 0.15 mm
+        the end of a slow approach is taken for rest and goals move by up to 0.1 mm.  The goal's
+        shift is bounded by the rest's own noise, not by ``rest_tol`` (step 6).  0 trims nothing.
+        A drift of the waiting pen beyond ``rest_tol`` is kept as motion.
     n_samples : int
         Points of the uniform output grid. Default 1000.
     derivative : {"savgol", "spline"}
@@ -80,6 +117,8 @@ class AlignParams:
     cutoff_hz: float = 20.0
     filter_order: int = 4
     idle_speed: float = 0.005
+    trim: str = "rest"
+    rest_tol: float = 7.5e-5
     n_samples: int = 1000
     derivative: str = "savgol"
     savgol_window: int = 15
@@ -129,6 +168,42 @@ def _clean_samples(
     report["n_duplicates_dropped"] = int(dup.sum())
     keep = ~(back | dup)
     return t[keep], x[keep]
+
+
+#: Fixed-point iterations of :func:`rest_start` (it settles in 2-4 on every committed log).
+REST_ITERATIONS = 20
+
+
+def rest_start(x: np.ndarray, tol: float, edge: int = 0) -> int:
+    """Where the trajectory ``x`` (T, d) is cut before its final rest: the goal's index.
+
+    1. **The rest**: the longest tail of ``x[:T - edge]`` within ``tol`` of its own mean ``p`` -- a
+       fixed point of "the contiguous tail within ``tol`` of ``p``" and "``p`` = that tail's mean",
+       from ``p = x[T - edge - 1]`` (at most :data:`REST_ITERATIONS` times).  The last ``edge``
+       points are left out: there the zero-phase filter converges to the last raw sample, one
+       sample's noise off the rest.
+    2. **The cut**: the first point of that tail whose distance to ``p`` is at most the median
+       distance of the tail's points -- the noise of the rest itself.  So the goal ``x[i]`` is
+       within the rest's own noise of ``p``; the approach inside the ``tol`` ball is kept, and of
+       the rest only the wait until the noise first brings the position that close.
+
+    Returns ``T - 1`` (nothing cut) when the trajectory ends in motion (the tail is one point).
+    Mirrored (``x[::-1]``) it gives the head's cut.
+    """
+    n = len(x)
+    core = x[: max(n - edge, 1)]
+    last = len(core) - 1
+    start, p = last, core[-1]
+    for _ in range(REST_ITERATIONS):
+        outside = np.flatnonzero(np.linalg.norm(core - p, axis=1) > tol)
+        found = min(int(outside[-1]) + 1, last) if len(outside) else 0
+        if found == start:
+            break
+        start, p = found, core[found:].mean(axis=0)
+    if start == last:
+        return n - 1
+    dist = np.linalg.norm(core[start:] - p, axis=1)
+    return start + int(np.flatnonzero(dist <= np.median(dist))[0])
 
 
 def align(demo: Demonstration, params: AlignParams | None = None) -> AlignedDemo:
@@ -186,7 +261,19 @@ def align(demo: Demonstration, params: AlignParams | None = None) -> AlignedDemo
             f"{where}: no motion faster than idle_speed = {params.idle_speed} m/s "
             f"(peak speed {speed.max():.4g} m/s between t = {t[0]:.3f} and {t[-1]:.3f} s)"
         )
-    i0, i1 = int(moving[0]), int(moving[-1])
+    if params.trim == "speed":
+        i0, i1 = int(moving[0]), int(moving[-1])
+    elif params.trim == "rest":
+        edge = int(np.ceil(0.5 * fs / params.cutoff_hz)) if params.cutoff_hz < 0.5 * fs else 0
+        i0 = n_u - 1 - rest_start(x_u[::-1], params.rest_tol, edge)
+        i1 = rest_start(x_u, params.rest_tol, edge)
+    else:
+        raise ValueError(f"trim must be one of {', '.join(TRIMS)}, got {params.trim!r}")
+    if i1 - i0 < 3:
+        raise DataError(
+            f"{where}: the demonstration lies within rest_tol = {params.rest_tol} m of its rest "
+            f"positions between t = {t[0]:.3f} and {t[-1]:.3f} s; expected a motion beyond it"
+        )
     report["trimmed_s"] = (float(t_u[i0] - t_u[0]), float(t_u[-1] - t_u[i1]))
 
     spline = CubicSpline(t_u, x_u, axis=0)
@@ -200,7 +287,7 @@ def align(demo: Demonstration, params: AlignParams | None = None) -> AlignedDemo
         xd = savgol_filter(xs, w, params.savgol_order, deriv=1, delta=h, axis=0, mode="interp")
         xdd = savgol_filter(xs, w, params.savgol_order, deriv=2, delta=h, axis=0, mode="interp")
     else:
-        raise ValueError(f"derivative must be 'savgol' or 'spline', got {params.derivative!r}")
+        raise ValueError(f"derivative must be one of {', '.join(DERIVATIVES)}, got {params.derivative!r}")
     report.update(
         t_start=float(t_new[0]), duration_s=float(t_new[-1] - t_new[0]), derivative=params.derivative
     )

@@ -61,12 +61,13 @@ def test_idle_time_is_trimmed():
     )
     a = align(_demo(t, x), AlignParams())
     before, after = a.report["trimmed_s"]
-    # min-jerk speed reaches 5 mm/s (of a 156 mm/s peak) ~ 4.5 % of the way: ~0.05 s in (and out)
-    assert 0.8 < before < 0.9 and 1.0 < after < 1.1
+    # the rests are 0.8 s and 1 s; min-jerk leaves (and reaches) a point slowly: within the noise
+    # for ~30 ms, which is cut with the rest, and no more
+    assert 0.8 <= before < 0.84 and 0.96 < after <= 1.0
     assert a.report["t_start"] == pytest.approx(before)
     assert a.t[-1] == pytest.approx(a.report["duration_s"])
-    assert_allclose(a.x[0], [0, 0, 0], atol=5e-4)
-    assert_allclose(a.x[-1], [0.1, 0, 0], atol=5e-4)
+    assert_allclose(a.x[0], [0, 0, 0], atol=3e-5)
+    assert_allclose(a.x[-1], [0.1, 0, 0], atol=3e-5)
 
 
 def test_gap_is_filled():
