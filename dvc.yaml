@@ -21,6 +21,7 @@ stages:
     - pipeline/logs/haptic_log.py
     - pipeline/logs/json_codec.py
     - pipeline/logs/scan.py
+    - pipeline/logs/stream.py
     - pipeline/logs/writer.py
     - pipeline/obstacle_geometry.py
     outs:
@@ -45,12 +46,19 @@ stages:
     - pipeline/contracts/stage.py
     - pipeline/errors.py
     - pipeline/logs/__init__.py
+    - pipeline/logs/bags.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
     - pipeline/logs/json_codec.py
+    - pipeline/logs/kinematics.py
     - pipeline/logs/reader.py
     - pipeline/logs/scan.py
+    - pipeline/logs/shapes.py
+    - pipeline/logs/sources.py
+    - pipeline/logs/stream.py
+    - pipeline/logs/typestore.py
     - pipeline/progress.py
+    - pipeline/reading.py
     - pipeline/recording.py
     - pipeline/segment.py
     - pipeline/stages/__init__.py
@@ -91,6 +99,7 @@ stages:
     - idmp/basis.py
     - idmp/dmp.py
     - idmp/dmp_plus.py
+    - idmp/errors.py
     - idmp/greville.py
     - idmp/idmp.py
     - idmp/integrate.py
@@ -130,6 +139,7 @@ stages:
     - idmp/basis.py
     - idmp/dmp.py
     - idmp/dmp_plus.py
+    - idmp/errors.py
     - idmp/greville.py
     - idmp/idmp.py
     - idmp/integrate.py
@@ -180,6 +190,7 @@ stages:
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
     - idmp/dmp_plus.py
+    - idmp/errors.py
     - idmp/greville.py
     - idmp/idmp.py
     - idmp/integrate.py
@@ -219,6 +230,7 @@ stages:
     - pipeline/sim/scenes.py
     - pipeline/sim/structure.py
     - pipeline/sim/world.py
+    - pipeline/sim_views.py
     - pipeline/stages/__init__.py
     - pipeline/stages/simulate.py
     params:
@@ -245,6 +257,7 @@ stages:
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
     - idmp/dmp_plus.py
+    - idmp/errors.py
     - idmp/greville.py
     - idmp/idmp.py
     - idmp/integrate.py
@@ -318,6 +331,7 @@ stages:
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
     - idmp/dmp_plus.py
+    - idmp/errors.py
     - idmp/greville.py
     - idmp/idmp.py
     - idmp/integrate.py

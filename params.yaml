@@ -31,6 +31,12 @@ data:
     wrench: null
     joints: null
   button_field: data
+  stamp: header
+  pose_field: null
+  position_scale: 1.0
+  frame: null
+  kinematics: null
+  msg_paths: []
   on_truncated: salvage
   min_samples: 20
   cases: null
@@ -45,6 +51,8 @@ align:
   cutoff_hz: 20.0
   filter_order: 4
   idle_speed: 0.005
+  trim: rest
+  rest_tol: 7.5e-05
   n_samples: 1000
   derivative: savgol
   savgol_window: 15

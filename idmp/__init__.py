@@ -9,6 +9,7 @@ Framework using Improved Dynamical Movement Primitives and Adaptive Neural Netwo
 from .basis import Placement
 from .dmp import DMP
 from .dmp_plus import DMPPlus, Solver
+from .errors import ParameterError
 from .idmp import IDMP
 from .persistence import load
 from .primitive import Primitive
@@ -27,5 +28,6 @@ __all__ = [
     "Solver",
     "Zeta",
     "DegenerateGoalWarning",
+    "ParameterError",
 ]
 __version__ = "0.1.0"

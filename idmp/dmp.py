@@ -27,6 +27,7 @@ import numpy as np
 
 from . import basis, persistence, scaling
 from .basis import Placement
+from .errors import ParameterError
 from .phase import phase
 from .primitive import Primitive
 from .scaling import Scaling
@@ -122,17 +123,17 @@ class DMP(Primitive):
         self.placement = check_choice(placement, "placement", Placement)
         self.overlap = float(overlap)
         if not 0.0 < self.overlap < 1.0:
-            raise ValueError(f"overlap must lie in (0, 1), got {overlap!r}")
+            raise ParameterError(f"overlap must lie in (0, 1), got {overlap!r}")
         self.scaling = check_choice(scaling, "scaling", Scaling)
         self.degenerate_tol = float(degenerate_tol)
         self.seed = int(seed)
         self.centres = None if centres is None else np.asarray(centres, dtype=float)
         self.widths = None if widths is None else np.asarray(widths, dtype=float)
         if (self.centres is None) != (self.widths is None):
-            raise ValueError("give both centres and widths, or neither")
+            raise ParameterError("give both centres and widths, or neither")
         shape = (self.n_kernels,)
         if self.centres is not None and (self.centres.shape != shape or self.widths.shape != shape):
-            raise ValueError(
+            raise ParameterError(
                 f"centres and widths must both have shape {shape}, "
                 f"got {self.centres.shape} and {self.widths.shape}"
             )

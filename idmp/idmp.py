@@ -39,6 +39,7 @@ from . import persistence
 from .basis import normalized_features
 from .dmp import DMP, start_velocity
 from .dmp_plus import DMPPlus
+from .errors import ParameterError
 from .greville import LstsqAppend
 from .phase import phase
 from .primitive import PreparedRollout, Primitive
@@ -398,7 +399,7 @@ class IDMP:
         """
         alpha = float(alpha)
         if not 0.0 <= alpha <= 1.0:
-            raise ValueError(f"alpha must lie in [0, 1], got {alpha!r}")
+            raise ParameterError(f"alpha must lie in [0, 1], got {alpha!r}")
         sa, sb = self.style(a, m), self.style(b, m)
         if not isinstance(sa, TransitionState):  # m = 0: every style is the original DMP
             return sa

@@ -1,5 +1,6 @@
 """Argument checks shared by the library's public functions: each failure is a ValueError that says
-what is wrong."""
+what is wrong -- a :class:`~idmp.errors.ParameterError` for a parameter out of range, a plain
+ValueError for bad data."""
 
 from __future__ import annotations
 
@@ -10,6 +11,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from .errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -103,13 +106,13 @@ def check_point(p, d: int, name: str) -> np.ndarray:
 def check_positive(value, name: str) -> float:
     value = float(value)
     if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive number, got {value!r}")
+        raise ParameterError(f"{name} must be a positive number, got {value!r}")
     return value
 
 
 def check_count(value, name: str, minimum: int = 1) -> int:
     if isinstance(value, bool) or int(value) != value or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
@@ -122,7 +125,7 @@ def check_choice(value, name: str, choices: type[enum.Enum], why: str = "") -> s
         return choices(value).value
     except (ValueError, TypeError):
         names = ", ".join(repr(member.value) for member in choices)
-        raise ValueError(f"{name} must be one of {names}{why}, got {value!r}") from None
+        raise ParameterError(f"{name} must be one of {names}{why}, got {value!r}") from None
 
 
 def keyword_default(function: Callable, name: str) -> Any:

@@ -5,6 +5,11 @@ The run directory is Hydra's output directory, derived from the experiment and t
 :mod:`pipeline.rundir`); ``run_dir=...`` fixes it (DVC does).  ``params_file=params.yaml`` replaces the
 method sections (``exp data align dmp idmp controller sim``) by those of a composed file, so that
 DVC's ``dvc exp run -S`` reaches the code.
+
+The composed configuration is validated (:func:`pipeline.config_checks.validate`) before any stage
+runs.  What the user must fix -- a value out of range, bad data, a missing input, or a parameter the
+library refuses during a stage (:class:`idmp.ParameterError`) -- is printed as ``error: ...`` with exit
+status 2, not a traceback.
 """
 
 from __future__ import annotations
@@ -18,21 +23,21 @@ from pathlib import Path
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 from threadpoolctl import threadpool_limits
 
-from pipeline import artifacts, config, recording, registry
+from idmp.errors import ParameterError
+from pipeline import artifacts, config, config_checks, recording, registry
 from pipeline.contracts import report as report_contract
 from pipeline.contracts import scores
-from pipeline.errors import DataError
+from pipeline.errors import ConfigError, DataError
 from pipeline.parallel import effective_jobs
 from pipeline.report.markdown import relocate
 from pipeline.rundir import MissingInputError, RunDir, stage_keys
 
+__all__ = ["ConfigError", "execute", "load_params", "main", "publish_results", "search_roots"]
+
 log = logging.getLogger("pipeline")
-
-
-class ConfigError(ValueError):
-    """A configuration the schema accepts but the pipeline cannot run (e.g. an unknown stage name)."""
 
 
 def load_params(cfg: DictConfig, path: str) -> DictConfig:
@@ -44,7 +49,10 @@ def load_params(cfg: DictConfig, path: str) -> DictConfig:
     method = {k: loaded[k] for k in config.METHOD_SECTIONS}
     schema = OmegaConf.structured(config.Config)
     control = {k: cfg[k] for k in cfg if k not in config.METHOD_SECTIONS}
-    return OmegaConf.merge(schema, control, method)
+    try:
+        return OmegaConf.merge(schema, control, method)
+    except OmegaConfBaseException as exc:  # a key or type the schema refuses
+        raise ConfigError(f"{path}: {exc}") from None
 
 
 def publish_results(rd: RunDir) -> None:
@@ -92,7 +100,10 @@ def execute(
             for need, source in rd.ensure_inputs(name, search):
                 log.info("%s: adopted up-to-date artifacts of %s from %s", name, need, source)
             started = time.time()
-            registry.run_stage(registry.BY_NAME[name], rd, cfg, bool(cfg.progress), jobs)
+            try:
+                registry.run_stage(registry.BY_NAME[name], rd, cfg, bool(cfg.progress), jobs)
+            except ParameterError as exc:  # a value the library refuses that validation let through
+                raise ConfigError(f"{name}: {exc}") from exc
             log.info("%s: done in %.2f s", name, time.time() - started)
     finally:
         publish_results(rd)
@@ -122,6 +133,7 @@ def main(cfg: DictConfig) -> None:
     try:
         if cfg.params_file:
             cfg = load_params(cfg, cfg.params_file)
+        config_checks.validate(cfg)
         if multirun and cfg.run_dir:
             raise ConfigError("run_dir fixes one directory; a sweep needs one per variant: drop run_dir")
         run_path = Path(cfg.run_dir) if cfg.run_dir else Path(hc.runtime.output_dir)

@@ -1,4 +1,5 @@
-"""The one exception type for bad input data.
+"""The exceptions for what a user must fix: bad input data (:class:`DataError`) and a configuration
+the pipeline cannot run (:class:`ConfigError`).
 
 Every problem with a demonstration log or a demonstration -- a truncated or corrupted file, a
 missing topic, a NaN sample, a gap, a stuck button -- raises :class:`DataError`.  Messages name
@@ -13,4 +14,12 @@ class DataError(ValueError):
     """Bad input data: a log or demonstration that cannot be used as it is.
 
     Subclasses :class:`ValueError` so callers that already catch ``ValueError`` keep working.
+    """
+
+
+class ConfigError(ValueError):
+    """A configuration the schema accepts but the pipeline cannot run: an unknown stage name, a value
+    outside its range (:func:`pipeline.config_checks.validate`), a library parameter refused in a stage.
+
+    The message names the key, the value and what was expected.
     """

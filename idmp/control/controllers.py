@@ -39,6 +39,7 @@ from idmp.control.envelope import Envelope, barrier_core
 from idmp.control.gains import NNGains
 from idmp.control.kernels import CompiledLaw
 from idmp.control.rbf import IncrementalRBF
+from idmp.errors import ParameterError
 
 
 class ControllerKind(enum.StrEnum):
@@ -339,8 +340,9 @@ class AdaptiveNNController(Controller):
         self.envelope = envelope or Envelope()
         self.gains = gains or NNGains()
         if np.any(np.asarray(self.gains.Lambda) <= self.envelope.kappa):
-            raise ValueError(
-                "Lambda must exceed the envelope decay rate kappa (k_c = Lambda - kappa > 0 in (39))"
+            raise ParameterError(
+                "Lambda must exceed the envelope decay rate kappa (k_c = Lambda - kappa > 0 in (39)), got "
+                f"Lambda={self.gains.Lambda!r}, kappa={self.envelope.kappa!r}"
             )
         self.network = network
         self.n_lattice = n_lattice
@@ -476,7 +478,7 @@ def make_controller(
         cls = CONTROLLERS[ControllerKind(name)]
     except ValueError:
         choices = ", ".join(kind.value for kind in ControllerKind)
-        raise ValueError(f"unknown controller {name!r}; choose from {choices}") from None
+        raise ParameterError(f"unknown controller {name!r}; choose from {choices}") from None
     if issubclass(cls, AdaptiveNNController):
         return cls(Envelope(**(envelope or {})), NNGains(**(gains or {})), network, **params)
     return cls(**params)

@@ -43,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from idmp.control._jit import maybe_njit
+from idmp.errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -69,9 +70,14 @@ class Envelope:
 
     def __post_init__(self) -> None:
         if not (self.v0 >= self.vinf > 0 and self.kappa >= 0):
-            raise ValueError("envelope needs v0 >= vinf > 0 and kappa >= 0")
+            raise ParameterError(
+                f"envelope needs v0 >= vinf > 0 and kappa >= 0, got v0={self.v0!r}, vinf={self.vinf!r}, "
+                f"kappa={self.kappa!r}"
+            )
         if np.any(np.asarray(self.k1) <= 0) or np.any(np.asarray(self.k2) <= 0):
-            raise ValueError("envelope factors k1, k2 must be positive")
+            raise ParameterError(
+                f"envelope factors k1, k2 must be positive, got k1={self.k1!r}, k2={self.k2!r}"
+            )
 
     def v(self, t: ArrayLike) -> np.ndarray:
         """``v(t)``."""

@@ -19,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from idmp.errors import ParameterError
+
 
 class IncrementalRBF:
     """An RBF network whose centre set only grows.
@@ -56,7 +58,9 @@ class IncrementalRBF:
     ) -> None:
         self.widths = np.asarray(widths, dtype=float)
         if self.widths.ndim != 1 or np.any(self.widths <= 0):
-            raise ValueError("widths must be a positive vector, one per input dimension")
+            raise ParameterError(
+                f"widths must be a positive vector, one per input dimension, got {self.widths.tolist()!r}"
+            )
         self.n_out = int(n_out)
         self.add_radius = float(add_radius)
         d = self.widths.size

@@ -4,7 +4,8 @@
     the arrays of one run (:data:`RUN_ARRAYS`, every 1 kHz step) and its :data:`FLAGS`;
 ``summary.json``
     ``{"methods": [...], "runs": [...]}``, one :class:`RunEntry` per run, in execution order
-    (deterministic);
+    (deterministic), and ``"warnings": [...]`` when the stage had any (e.g. ``sim.cases`` matching
+    nothing), which the report shows;
 ``timings.json``
     wall time and real-time factor per run (the only non-deterministic file);
 ``networks/incremental_nn.npz``
@@ -133,13 +134,25 @@ def load_run(path: Path) -> dict[str, Any]:
     return out
 
 
-def save_summary(out: Path, methods: Sequence[str], runs: Sequence[RunEntry]) -> Path:
-    return artifacts.save_json(out / SUMMARY, {"methods": list(methods), "runs": list(runs)})
+def save_summary(
+    out: Path, methods: Sequence[str], runs: Sequence[RunEntry], warnings: Sequence[str] = ()
+) -> Path:
+    """``summary.json``; ``warnings`` are written only when there are some (the file is unchanged
+    otherwise)."""
+    payload: dict[str, Any] = {"methods": list(methods), "runs": list(runs)}
+    if warnings:
+        payload["warnings"] = list(warnings)
+    return artifacts.save_json(out / SUMMARY, payload)
 
 
 def load_summary(stage_dir: Path) -> tuple[list[str], list[RunEntry]]:
     raw = artifacts.load_json(stage_dir / SUMMARY)
     return list(raw["methods"]), [RunEntry(**r) for r in raw["runs"]]
+
+
+def load_warnings(stage_dir: Path) -> list[str]:
+    """The stage's warnings ([] when it had none)."""
+    return list(artifacts.load_json(stage_dir / SUMMARY).get("warnings", []))
 
 
 def load_timings(stage_dir: Path) -> dict[str, Any]:

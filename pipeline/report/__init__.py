@@ -12,7 +12,7 @@ module          job
 ``accuracy``    experiment 1 (``kind=self``): MSE tables, the paper's ordering, Figure 3
 ``styles``      experiment 2 (``kind=styles``): MSE ratios, blend continuity, Figures 6 and 5b
 ``obstacle``    experiment 3 (``kind=transfer``): plan clearance, Figures 8 a-d
-``simulation``  the simulated runs' table and experiment 3's claim under the paper's controller
+``simulation``  the simulated runs' table, the simulate stage's warnings, experiment 3's claim
 ``build``       the whole report: header, the experiment's section, growth, simulation, scores, config
 ==============  ================================================================================
 """

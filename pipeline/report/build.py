@@ -3,7 +3,8 @@
 :func:`build` loads the records through :mod:`pipeline.contracts` (never a live computation of another
 stage: the skills are read from their files) and writes, into the report stage's directory:
 
-* the header: experiment, the command line, the code's git state, the cases and methods;
+* the header: experiment, the stages' warnings, the command line, the code's git state, the cases
+  and methods;
 * the experiment's section (:mod:`~pipeline.report.accuracy`, :mod:`~pipeline.report.styles` or
   :mod:`~pipeline.report.obstacle`, by the plan's kind) with its figures;
 * *Growth*: Algorithm 1's e per increment of every grown skill (``growth.png``);
@@ -46,14 +47,18 @@ MAX_DETAILED_CASES = 12
 DETAILED_METRICS = ("mse_mm2", "max_dev_mm", "n_params", "increments")
 
 
-def header(cfg: DictConfig, plan: Plan, rows: Sequence[Score], run_dir: Path) -> str:
-    """Which experiment, how to run it again, on which code, on which cases, with which methods."""
+def header(
+    cfg: DictConfig, plan: Plan, rows: Sequence[Score], run_dir: Path, warnings: Sequence[str] = ()
+) -> str:
+    """Which experiment (and the stages' ``warnings`` under its title), how to run it again, on which
+    code, on which cases, with which methods."""
     cases = [t.case for t in plan.tasks]
     more = " ..." if len(cases) > MAX_DETAILED_CASES else ""
     return "\n".join(
         [
             f"# Report: experiment `{cfg.exp.name}` ({plan.kind.value})",
             "",
+            *([*simulation.warning_lines(warnings), ""] if warnings else []),
             f"- command: `{command_line(overrides_of(run_dir))}`",
             f"- code: git `{git_commit()}`",
             f"- run directory: `{run_dir.name}`; {len(cases)} case(s): "
@@ -192,14 +197,15 @@ def build(cfg: DictConfig, inputs: Mapping[str, Path], out: Path, run_dir: Path)
     grown = rollouts.load(inputs["grow_idmp"])
     rows = scores.read(inputs["score"] / scores.SCORES)
     entries = simulation.load_entries(inputs.get("simulate"))
+    warnings = simulation.load_warnings(inputs.get("simulate"))
 
     sections = [experiment_section(cfg, plan, inputs, fitted, grown, rows, entries, out)]
     grew = growth_section(grown, plan.compares_placements, out)
     if grew is not None:
         sections.append(grew)
     body = [s.text for s in sections]
-    body.append(simulation.section(plan.kind, rows, entries))
+    body.append(simulation.section(plan.kind, rows, entries, warnings))
     body.append("## Scores\n\n" + scores_table(rows, entries))
     body.append(config_section(cfg))
-    text = header(cfg, plan, rows, run_dir) + "\n\n" + "\n\n".join(body) + "\n"
+    text = header(cfg, plan, rows, run_dir, warnings) + "\n\n" + "\n\n".join(body) + "\n"
     return [*(f for s in sections for f in s.figures), artifacts.save_text(out / REPORT, text)]

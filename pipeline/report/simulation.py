@@ -4,7 +4,8 @@ Which rows of ``scores.csv`` are simulations is read from the ``simulate`` stage
 :class:`~pipeline.contracts.runs.RunEntry` list (a run's case and controller are a row's case and
 method), and the controllers are ordered as :class:`~pipeline.contracts.runs.Controller` lists them.
 The ``simulate`` stage may have executed nothing (``sim.enabled=false``, or no case selected): the
-section then says so instead of showing an empty table.
+section then says so instead of showing an empty table.  The stage's warnings (``sim.cases`` naming no
+case of the experiment) open the section, and the report's header repeats them.
 """
 
 from __future__ import annotations
@@ -38,6 +39,18 @@ def load_entries(sim_dir: Path | None) -> list[RunEntry]:
     return runs.load_summary(sim_dir)[1]
 
 
+def load_warnings(sim_dir: Path | None) -> list[str]:
+    """The ``simulate`` stage's warnings ([] without any, or without a summary)."""
+    if sim_dir is None or not (sim_dir / runs.SUMMARY).exists():
+        return []
+    return runs.load_warnings(sim_dir)
+
+
+def warning_lines(warnings: Sequence[str]) -> list[str]:
+    """The stage's warnings as Markdown quote lines, one each."""
+    return [f"> **WARNING** (simulate): {w}" for w in warnings]
+
+
 def load_executed(
     sim_dir: Path, entries: Sequence[RunEntry], controller: str = PAPER_CONTROLLER.value
 ) -> list[Executed]:
@@ -56,10 +69,15 @@ def sim_rows(scores: Sequence[Score], entries: Sequence[RunEntry]) -> list[Score
     return [s for s in scores if (s.case, s.method) in keys]
 
 
-def section(kind: Kind, scores: Sequence[Score], entries: Sequence[RunEntry]) -> str:
-    """Median and worst case of each run metric per controller (and, for experiment 3, the claim)."""
+def section(
+    kind: Kind, scores: Sequence[Score], entries: Sequence[RunEntry], warnings: Sequence[str] = ()
+) -> str:
+    """Median and worst case of each run metric per controller (and, for experiment 3, the claim),
+    after the stage's ``warnings``."""
     rows_of_runs = sim_rows(scores, entries)
     parts = ["## Simulation (stage `simulate`)", ""]
+    if warnings:
+        parts += [*warning_lines(warnings), ""]
     if not rows_of_runs:
         return "\n".join(
             parts

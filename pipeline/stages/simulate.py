@@ -7,7 +7,8 @@ Which trajectories (read from the artifacts of ``align``, ``fit_dmp`` and ``grow
 * ``sim.goals=obstacle_targets`` (experiment 3): every grown skill generalised by its goal ``g`` to each
   of the nine targets of :mod:`pipeline.obstacle_geometry` (cases ``<case>_t<k>``, k = 0..8 by y);
 * ``sim.include_base``: the base DMP first, the same way (experiment 3: the 1-block skill);
-* ``sim.cases`` restricts the cases (the ``quick`` default executes one).
+* ``sim.cases`` restricts the cases (the ``quick`` default executes one); a name that matches no case
+  is a warning, in the log and in the report (``summary.json``'s ``warnings``), naming the cases there are.
 
 Each trajectory is executed with every controller of ``controller.methods``, in the scene ``sim.scene``
 (writing plane; or plane plus the obstacle of the task's ``n_blocks`` cubes), against a nominal model
@@ -36,7 +37,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from idmp.control import ControllerKind, Envelope
 from idmp.control import make_controller as make_library_controller
-from pipeline import artifacts
+from pipeline import artifacts, sim_views
 from pipeline.contracts import models, rollouts, runs
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.rollouts import Method
@@ -46,7 +47,6 @@ from pipeline.errors import DataError
 from pipeline.model_factory import generalise, rollout_to
 from pipeline.obstacle_geometry import OBSTACLE
 from pipeline.parallel import map_ordered
-from pipeline.recording import REFERENCE, colour, log_path, shade, top_down
 from pipeline.sim import ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse
 from pipeline.sim.arm import nominal_model
 from pipeline.sim.kinematics import UnreachableError
@@ -80,8 +80,31 @@ def _as3d(x: np.ndarray) -> np.ndarray:
     return x if x.shape[1] == 3 else np.hstack([x, np.zeros((len(x), 3 - x.shape[1]))])
 
 
-def trajectories(ctx: StageContext) -> list[Trajectory]:
-    """The plans to execute, in execution (and weight-reuse) order."""
+def select_cases(trajs: list[Trajectory], cases: list[str] | None) -> tuple[list[Trajectory], list[str]]:
+    """The trajectories ``sim.cases`` names (a skill, or one of its target cases), in order, and a
+    warning for each name that matches none, or for all of them when nothing is left to simulate."""
+    if not cases:
+        return trajs, []
+    wanted = list(dict.fromkeys(str(c) for c in cases))
+    kept = [tr for tr in trajs if tr.skill in wanted or tr.case in wanted]
+    names = {n for tr in trajs for n in (tr.skill, tr.case)}
+    unmatched = [c for c in wanted if c not in names]
+    if not unmatched:
+        return kept, []
+    skills = list(dict.fromkeys(tr.skill for tr in trajs))
+    targets = any(tr.case != tr.skill for tr in trajs)
+    available = (", ".join(skills) or "none") + (" (each also as <case>_t<k>, k = 0..8)" if targets else "")
+    if not kept:
+        return kept, [
+            f"sim.cases = [{', '.join(wanted)}] matches none of this experiment's cases ({available}): "
+            "nothing was simulated; name some of them, or sim.cases=null for all"
+        ]
+    return kept, [f"sim.cases names {unmatched}, which match no case of this experiment ({available})"]
+
+
+def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
+    """The plans to execute, in execution (and weight-reuse) order, and the warnings of
+    :func:`select_cases`."""
     sim = ctx.cfg.sim
     aligned = plan_contract.load_aligned(ctx.input("align"))
     tasks = plan_contract.load_plan(ctx.input("align")).tasks
@@ -131,10 +154,7 @@ def trajectories(ctx: StageContext) -> list[Trajectory]:
         else:
             y = _as3d(r.y)
             out.append(Trajectory(task.case, task.case, r.t, y, y[-1].copy(), h))
-    if sim.cases:
-        wanted = set(sim.cases)
-        out = [tr for tr in out if tr.skill in wanted or tr.case in wanted]
-    return out
+    return select_cases(out, None if sim.cases is None else list(sim.cases))
 
 
 def make_scene(traj: Trajectory, sim: DictConfig) -> WritingPlane | ObstacleScene:
@@ -315,7 +335,9 @@ def run(ctx: StageContext) -> list[Path]:
     methods = [Controller(m) for m in ctx.cfg.controller.methods]
     for m in methods:
         make_controller(m, ctx.cfg)  # inconsistent gains fail before any work
-    trajs = trajectories(ctx) if sim.enabled else []
+    trajs, warnings = trajectories(ctx) if sim.enabled else ([], [])
+    for warning in warnings:
+        log.warning("simulate: %s", warning)
     log.info(
         "simulate: %d trajectories x %d controllers (%s)",
         len(trajs),
@@ -355,7 +377,9 @@ def run(ctx: StageContext) -> list[Path]:
     if chain:
         state = chain[-1].network.state()
         outputs.append(artifacts.write_with(ctx.out / runs.NETWORK, lambda tmp: np.savez(tmp, **state)))
-    outputs.append(runs.save_summary(ctx.out, [m.value for m in methods], [d.entry for d in ordered]))
+    outputs.append(
+        runs.save_summary(ctx.out, [m.value for m in methods], [d.entry for d in ordered], warnings)
+    )
     timings: dict[str, dict[str, float]] = {f"{d.entry.case}/{d.entry.controller}": d.timing for d in ordered}
     timings["total_s"] = {"wall_s": time.perf_counter() - started}
     outputs.append(artifacts.save_json(ctx.out / runs.TIMINGS, timings))
@@ -363,126 +387,11 @@ def run(ctx: StageContext) -> list[Path]:
     return outputs
 
 
-#: The time-series views of a case: entity name under ``/sim/<case>`` -> view title (one unit each).
-SERIES_UNITS = {
-    "tracking_error_mm": "Cartesian tracking error |x_exec - x_cmd| (mm)",
-    "torque_Nm": "joint torques (N m)",
-    "contact_force_N": "contact force |F| (N)",
-}
-
-
-def joint_entity(j: int) -> str:
-    return f"joint{j}_error_rad"
-
-
-def _series(
-    rec: rr.RecordingStream,
-    entity: str,
-    t: np.ndarray,
-    values: np.ndarray,
-    names: list[str],
-    colours: list[tuple[int, int, int]],
-) -> None:
-    """One entity, one unit: ``values`` (T,) or (T, k) over ``time``, each column named and coloured."""
-    v = np.asarray(values, dtype=float)
-    v = v[:, None] if v.ndim == 1 else v
-    rec.log(entity, rr.SeriesLines(colors=colours, names=names), static=True)
-    rec.send_columns(
-        entity,
-        indexes=[rr.TimeColumn("time", duration=t)],
-        columns=rr.Scalars.columns(scalars=v.reshape(-1)).partition([v.shape[1]] * len(v)),
-    )
-
-
-def log_obstacle(rec: rr.RecordingStream, entity: str, n_blocks: int) -> None:
-    """The obstacle's cubes and lip as boxes (task frame, metres), static."""
-    boxes = OBSTACLE.boxes(n_blocks)
-    rec.log(
-        entity,
-        rr.Boxes3D(
-            centers=[b.center for b in boxes],
-            half_sizes=[b.half_extents for b in boxes],
-            labels=[b.name for b in boxes],
-            colors=[(160, 160, 160)] * len(boxes),
-            fill_mode=rr.components.FillMode.Solid,
-        ),
-        static=True,
-    )
-
-
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
-    """Per executed trajectory ``/sim/<case>/``: ``plan`` and ``executed/<controller>`` (3-D strips),
-    ``obstacle`` (boxes, obstacle scenes), and one entity per quantity and controller, each one unit:
-    ``joint<i>_error_rad/<controller>`` (error, lower and upper envelope bound),
-    ``tracking_error_mm/<controller>`` (|x_exec - x_cmd|), ``torque_Nm/<controller>`` (every joint),
-    ``contact_force_N/<controller>`` (magnitude), on timeline ``time``, every ``1 / (dt record_hz)``-th
-    sample (~100 Hz; the full-rate data stays in the run's arrays).  Colours by controller
-    (:func:`pipeline.recording.colour`)."""
-    every = max(1, int(round(1.0 / (float(cfg.sim.dt) * float(cfg.sim.record_hz)))))
-    planned: set[str] = set()
-    for entry in runs.load_summary(stage_dir)[1]:
-        d = runs.load_run(stage_dir / entry.file)
-        root = f"{ROOT}/{entry.case}"
-        if entry.case not in planned:
-            planned.add(entry.case)
-            log_path(rec, f"{root}/plan", d["x_plan"][::every], REFERENCE)
-            if entry.n_blocks:
-                log_obstacle(rec, f"{root}/obstacle", int(entry.n_blocks))
-        if len(d["t"]) == 0:
-            continue
-        c, rgb = entry.controller, colour(entry.controller)
-        t = d["t"][::every] - d["t"][0]
-        log_path(rec, f"{root}/executed/{c}", d["x_exec"][::every], rgb)
-        for j in range(d["e"].shape[1]):
-            values = np.column_stack([d[k][::every, j] for k in ("e", "lower", "upper")])
-            names = [f"{c} error", f"{c} lower bound", f"{c} upper bound"]
-            _series(
-                rec,
-                f"{root}/{joint_entity(j)}/{c}",
-                t,
-                values,
-                names,
-                [rgb, shade(rgb, 0.55), shade(rgb, 0.55)],
-            )
-        err_mm = np.linalg.norm(d["x_exec"][::every] - d["x_cmd"][::every], axis=1) * 1e3
-        _series(rec, f"{root}/tracking_error_mm/{c}", t, err_mm, [c], [rgb])
-        n = d["tau"].shape[1]
-        _series(
-            rec,
-            f"{root}/torque_Nm/{c}",
-            t,
-            d["tau"][::every],
-            [f"{c} joint{j}" for j in range(n)],
-            [shade(rgb, 0.6 * j / max(n - 1, 1)) for j in range(n)],
-        )
-        force = np.linalg.norm(d["contact_force"][::every], axis=1)
-        _series(rec, f"{root}/contact_force_N/{c}", t, force, [c], [rgb])
+    """``/sim/<case>/...``: every executed run (:func:`pipeline.sim_views.record`)."""
+    sim_views.record(rec, stage_dir, cfg, ROOT)
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    """One sub-tab per executed trajectory (one case at a time): the 3-D plan, executions and obstacle
-    (seen from above on the writing plane), and one time-series view per quantity, named with its unit."""
-    entries = runs.load_summary(stage_dir)[1]
-    cases = list(dict.fromkeys(e.case for e in entries))
-    with_samples = [e for e in entries if e.samples]
-    n_joints = runs.load_run(stage_dir / with_samples[0].file)["e"].shape[1] if with_samples else 0
-    obstacle = {e.case for e in entries if e.n_blocks}
-    tabs = []
-    for case in cases:
-        root = f"{ROOT}/{case}"
-        eye = None
-        if case not in obstacle:  # plane runs: the writing plane seen from above
-            plan = runs.load_run(stage_dir / next(e.file for e in entries if e.case == case))["x_plan"]
-            eye = top_down(plan[:, :2]) if len(plan) else None
-        series = [
-            rrb.TimeSeriesView(origin=f"{root}/{joint_entity(j)}", name=f"joint {j} error vs envelope (rad)")
-            for j in range(n_joints)
-        ] + [rrb.TimeSeriesView(origin=f"{root}/{k}", name=title) for k, title in SERIES_UNITS.items()]
-        tabs.append(
-            rrb.Horizontal(
-                rrb.Spatial3DView(origin=root, name=f"{case}: planned vs executed (m)", eye_controls=eye),
-                rrb.Grid(*series),
-                name=case,
-            )
-        )
-    return rrb.Tabs(*tabs, name="sim") if tabs else rrb.Spatial3DView(origin=ROOT, name="sim")
+    """One sub-tab per executed trajectory (:func:`pipeline.sim_views.views`)."""
+    return sim_views.views(stage_dir, cfg, ROOT)
