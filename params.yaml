@@ -136,6 +136,7 @@ sim:
     - 0.0
     yaw: 1.5707963267948966
     scale: 1.0
+  anchor: origin
   contact:
     stiffness: 2000.0
     damping: 20.0

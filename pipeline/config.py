@@ -29,6 +29,7 @@ from pipeline.logs.haptic_log import Topics
 from pipeline.preprocess import AlignParams
 from pipeline.rundir import register_resolvers
 from pipeline.sim import Placement, WritingPlane, execute
+from pipeline.sim.placement import Anchor
 from pipeline.sim.scoring import run_metrics
 
 
@@ -303,6 +304,7 @@ class SimConfig:
     check_every: int = default(execute, "check_every")
     solver_iterations: int = default(execute, "solver_iterations")
     placement: PlacementConfig = field(default_factory=PlacementConfig)
+    anchor: Anchor = Anchor.origin
     contact: ContactConfig = field(default_factory=ContactConfig)
     # Rate at which the runs are logged to the recording (Hz); the artifacts keep every step.
     record_hz: float = 100.0

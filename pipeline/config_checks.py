@@ -32,6 +32,7 @@ from pipeline.errors import ConfigError
 from pipeline.logs.kinematics import DEVICES
 from pipeline.logs.shapes import parse_field
 from pipeline.preprocess import DERIVATIVES, TRIMS
+from pipeline.sim.placement import Anchor
 
 __all__ = ["RELATIONS", "RULES", "Rule", "validate"]
 
@@ -208,6 +209,7 @@ RULES: dict[str, Rule] = {
     # -- sim (pipeline.sim.execute) --
     "sim.scene": one_of(SceneKind),
     "sim.goals": one_of(Goals),
+    "sim.anchor": one_of(Anchor),
     "sim.dt": positive("s"),
     "sim.model_error": interval(0, 1, closed_low=True),  # factors 1 +- model_error must stay > 0
     "sim.model_seed": integer(0),

@@ -112,6 +112,7 @@ BAD: dict[str, Any] = {
     "sim.contact.contact_tol": -1.0,
     "sim.contact.contact_band": -1.0,
     "sim.record_hz": 0.0,
+    "sim.anchor": "start",
     "sim.first_window": 0.0,
     "exp.kind": "other",
     "exp.fit_demo": -1,

@@ -13,3 +13,4 @@ controller:
   methods: [pd, incremental_nn]
 sim:
   cases: null
+  anchor: goal  # your bags are in the device's frame: each skill is executed about its own goal

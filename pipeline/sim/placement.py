@@ -7,10 +7,20 @@ plate stands on the table at the origin, ``z`` up).
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+
+class Anchor(enum.StrEnum):
+    """Which task point ``sim.placement`` puts at its translation: the task frame's origin (the committed
+    data: LASA ends there, the letters and the obstacle task start there), or each skill's own goal
+    (recordings in a device's frame, whose origin is somewhere inside the device)."""
+
+    origin = "origin"
+    goal = "goal"
 
 
 @dataclass(frozen=True)

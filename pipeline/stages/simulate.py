@@ -23,6 +23,7 @@ Artifacts: :mod:`pipeline.contracts.runs`.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import logging
 import time
@@ -50,6 +51,7 @@ from pipeline.parallel import map_ordered
 from pipeline.sim import ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse
 from pipeline.sim.arm import nominal_model
 from pipeline.sim.kinematics import UnreachableError
+from pipeline.sim.placement import Anchor
 from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
 from pipeline.sim.world import commanded_plan
 
@@ -154,6 +156,8 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
         else:
             y = _as3d(r.y)
             out.append(Trajectory(task.case, task.case, r.t, y, y[-1].copy(), h))
+    if sim.anchor == Anchor.goal:  # each skill's task frame moved to its goal (recordings in a device frame)
+        out = [dataclasses.replace(tr, x=tr.x - tr.goal, goal=np.zeros(3)) for tr in out]
     return select_cases(out, None if sim.cases is None else list(sim.cases))
 
 
