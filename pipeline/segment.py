@@ -157,7 +157,10 @@ def segment(
         how = f"motion onset (speed > {onset_speed} m/s)"
         clock = log.t
     if not intervals:
-        raise DataError(f"{log.path}: no demonstration found by {how}")
+        raise DataError(
+            f"{log.path}: no demonstration found by {how} "
+            f"(python -m pipeline.inspect {log.path} shows the log)"
+        )
     demos = []
     for k, (a, b) in enumerate(intervals):
         sel = (clock >= a) & (clock <= b)

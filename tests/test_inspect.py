@@ -47,7 +47,7 @@ def test_every_committed_log(capsys, tmp_path):
 
 
 def test_the_json_example_by_its_documented_command(capsys, tmp_path):
-    code, out, _ = _run(capsys, "data/json_example/lasa_Angle.mcap", "data.button_field=grey", "--no-figures")
+    code, out, _ = _run(capsys, "data/json_example/lasa_Angle.mcap", "data=json_example", "--no-figures")
     assert code == 0
     assert "demonstrations (button): 7" in out
     assert "idmp/HapticSample" in out

@@ -97,3 +97,18 @@ def test_unknown_schema_encoding(tmp_path):
         r"of geometry_msgs/msg/PoseStamped",
     ):
         read_log(p)
+
+
+@pytest.mark.parametrize(
+    ("topics", "message"),
+    [
+        (
+            Topics(wrench="/phantom/pose"),
+            r"unknown schema .geometry_msgs/msg/PoseStamped.; expected .*WrenchStamped.* on the wrench topic",
+        ),
+        (Topics(joints="/phantom/button"), r"std_msgs/msg/Bool.*expected.*JointState"),
+    ],
+)
+def test_a_topic_of_the_wrong_type_is_named(cdr_file, topics, message):
+    with pytest.raises(DataError, match=message):
+        read_log(cdr_file, topics)

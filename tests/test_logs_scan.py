@@ -12,6 +12,7 @@ from pipeline.logs.writer import write_log
 
 from ._data_helpers import (
     ALL_TOPICS,
+    REPO,
     assert_same_log,
     first_offset,
     record_offsets,
@@ -127,3 +128,24 @@ def test_record_offsets_helper_sees_a_whole_file(cdr_file):
     raw = cdr_file.read_bytes()
     ops = [op for _, op, _ in record_offsets(raw)]
     assert ops[0] == 0x01 and ops[-1] == 0x02 and 0x06 in ops and 0x0F in ops
+
+
+def test_a_damaged_length_in_a_whole_file_is_refused_with_its_offset(tmp_path):
+    """A chunk declaring more bytes than the file has, in a file that still ends with its footer, is
+    corruption: salvaging it as a truncation would drop the rest of a whole file with exit 0."""
+    raw = bytearray((REPO / "data" / "lasa" / "Angle.mcap").read_bytes())
+    chunks = [o for o, op, _ in record_offsets(bytes(raw)) if op == 0x06]
+    raw[chunks[1] + 1 : chunks[1] + 9] = (10**9).to_bytes(8, "little")
+    p = tmp_path / "length.mcap"
+    p.write_bytes(raw)
+    with pytest.raises(
+        DataError, match=rf"corrupted MCAP record at byte offset {chunks[1]} .*a damaged length"
+    ):
+        read_log(p)
+
+
+def test_a_cut_inside_the_header_says_so_not_that_a_topic_is_missing(cdr_file, tmp_path):
+    p = tmp_path / "header.mcap"
+    p.write_bytes(cdr_file.read_bytes()[:30])
+    with pytest.raises(DataError, match=r"truncated MCAP file.*byte offset 8.*nothing to salvage"):
+        read_log(p)

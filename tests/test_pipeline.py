@@ -5,10 +5,12 @@ from __future__ import annotations
 import csv
 import json
 import math
+import shutil
 from pathlib import Path
 
 import pytest
 
+from pipeline.contracts import plan as plan_contract
 from pipeline.registry import NAMES as STAGE_NAMES
 from pipeline.rundir import MissingInputError
 from tests.conftest import InProcess, Pipeline
@@ -211,3 +213,19 @@ def test_experiments_2_and_3_end_to_end(
     if experiment == "letters":  # one multi-style skill, blends by (30)
         assert [p.name for p in (run_dir / "grow_idmp" / "skills").iterdir()] == ["a.styles.idmp.npz"]
         assert (run_dir / "grow_idmp" / "interpolations.npz").exists()
+
+
+def test_same_name_logs_in_two_folders_stay_two_cases(
+    inprocess: InProcess, data_root: Path, tmp_path: Path
+) -> None:
+    """``day1/session.mcap`` and ``day2/session.mcap``: both sessions reach align, as two cases."""
+    for day, src in (("day1", "lasa/Angle.mcap"), ("day2", "letters/A.mcap")):
+        (tmp_path / day).mkdir()
+        shutil.copyfile(data_root / src, tmp_path / day / "session.mcap")
+    run_dir = inprocess(
+        "same_name",
+        f"data.files=[{tmp_path}/day1/session.mcap,{tmp_path}/day2/session.mcap]",
+        "stage=[ingest,align]",
+    )
+    sources = {d.source for d in plan_contract.load_aligned(run_dir / "align").values()}
+    assert sources == {"day1-session", "day2-session"}
