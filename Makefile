@@ -29,6 +29,7 @@ lint: $(STAMP)
 # Every benchmark, each printing its figures against their peer or target (about 15 minutes on 2 cores).
 bench: $(STAMP)
 	$(PY) bench/bench_lasa.py
+	$(PY) bench/bench_read.py
 	$(PY) bench/bench_growth.py
 	$(PY) bench/bench_sim.py
 	$(PY) bench/bench_speed.py

@@ -9,6 +9,7 @@ import sys
 
 import pytest
 
+from pipeline.demo_bags import write_touch_bag
 from pipeline.inspect import main
 from pipeline.logs.sources import expand
 
@@ -95,3 +96,20 @@ def test_bad_input_exits_2_with_a_message(args, message):
     )
     assert r.returncode == 2
     assert message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_joints_only_view_of_a_touch_bag(capsys, tmp_path):
+    """The Touch driver's bag read through its joint states (as a joints-only driver would give it)."""
+    bag = write_touch_bag(tmp_path / "touch")
+    code, out, err = _run(
+        capsys,
+        str(bag),
+        "data.button_field=grey_button",
+        "data.kinematics=geomagic_touch",
+        "data.topics.joints=/phantom/joint_states",
+        "data.topics.pose=/nothing",
+        "--no-figures",
+    )
+    assert code == 0, err
+    assert "pose from: forward kinematics (geomagic_touch) of /phantom/joint_states" in out
+    assert "demonstrations (button): 3" in out

@@ -4,6 +4,7 @@ tab's content on the timeline the viewer opens on."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -12,8 +13,13 @@ import rerun as rr
 import rerun.chunk as rrc
 from omegaconf import OmegaConf
 
+from pipeline.contracts import demos as demos_contract
 from pipeline.contracts import runs, scores
-from pipeline.recording import OPENING_TIMELINE
+from pipeline.demo_bags import write_touch_bag
+from pipeline.logs.reader import read_log
+from pipeline.recording import OPENING_TIMELINE, PEN_AXIS, PEN_FRAMES, decimated
+from pipeline.segment import segment
+from pipeline.stages import ingest
 
 #: The quantity entities of a sim case (``/sim/<case>/<quantity>/<controller>``) and their view's unit.
 UNITS = {"_rad": "(rad)", "_mm": "(mm)", "_Nm": "(N m)", "_N": "(N)"}
@@ -242,3 +248,27 @@ def test_sim_quantities_are_downsampled_to_record_hz(finished_run: Path) -> None
         assert {n for tl, _ in temporal for n in tl} == {"time"}, entity
     (e,) = [b for s, _, b in chunks[f"{case}/joint0_error_rad/incremental_nn"] if not s]
     assert all(len(row) == 3 for row in e["Scalars:scalars"])  # error, lower, upper
+
+
+def test_the_pens_orientation_is_drawn_as_its_frame(tmp_path: Path) -> None:
+    """A recording with orientations (the Touch driver's bag): ingest draws the pen's frame along each
+    demonstration, its three axes as arrows at each of a few points, x red, y green, z blue."""
+    bag = write_touch_bag(tmp_path / "touch")
+    demos = segment(read_log(bag, button_field="grey_button"), min_samples=20)
+    stage_dir = tmp_path / "ingest"
+    stage_dir.mkdir()
+    demos_contract.save(stage_dir, [dataclasses.replace(d, source="touch") for d in demos])
+    assert all(d.orientation is not None for d in demos_contract.load(stage_dir))
+    rec = rr.RecordingStream("idmp-test", recording_id="pen")
+    path = tmp_path / "pen.rrd"
+    rec.save(path)
+    ingest.record(rec, stage_dir, OmegaConf.create({}))
+    rec.flush()
+    chunks = _chunks(path)
+    pens = sorted(e for e in chunks if e.endswith("/pen"))
+    assert pens == [f"/ingest/touch/{d.index}/pen" for d in demos]
+    (static, _, batch), *_ = chunks[pens[0]]
+    assert static and "Arrows3D:vectors" in batch
+    vectors = np.asarray(batch["Arrows3D:vectors"][0])
+    assert vectors.shape == (3 * len(decimated(len(demos[0].t), PEN_FRAMES)), 3)
+    np.testing.assert_allclose(np.linalg.norm(vectors, axis=1), PEN_AXIS, rtol=1e-6)
