@@ -109,7 +109,7 @@ def execute(
         publish_results(rd)
         if cfg.record:
             parts = [registry.BY_NAME[n].part(rd.stage_dir(n), cfg) for n in rd.complete_stages()]
-            recording.write_recording(run_path, recording_id, parts)
+            recording.write_recording(run_path, recording_id, parts, name=f"{cfg.exp.name} {run_path.name}")
     return names
 
 

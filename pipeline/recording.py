@@ -245,8 +245,12 @@ class Part:
     root: str
 
 
-def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part]) -> Path:
-    """Rebuild ``run_dir/recording.rrd`` from the parts of the complete stages, one tab each."""
+def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part], name: str | None = None) -> Path:
+    """Rebuild ``run_dir/recording.rrd`` from the parts of the complete stages, one tab each.
+
+    ``name`` is the recording's name in the viewer's list (the experiment and variant), so that
+    recordings opened together are told apart by what they ran, not by their start time.
+    """
     rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
     target = run_dir / RECORDING
     # Every tab's content is on `time` (increment-based content is logged there too): open on it.
@@ -256,6 +260,8 @@ def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part]) -> 
     with artifacts.atomic_path(target) as tmp:
         # The file sink is attached first, so everything logged below is streamed into it.
         rec.save(os.fspath(tmp), default_blueprint=blueprint)
+        if name:
+            rec.send_recording_name(name)
         for part in parts:
             part.record(rec)
         rec.flush()

@@ -40,6 +40,15 @@ def test_entities_and_lengths(finished_run: Path) -> None:
     (store,) = rrc.RrdReader(path).recordings()
     assert store.application_id == APP_ID and store.recording_id == str(finished_run)
     assert rrc.RrdReader(path).blueprints(), "the default blueprint is saved with the recording"
+    names = [
+        v
+        for c in rrc.RrdReader(path).stream().collect().stream()
+        if c.entity_path == "/__properties"
+        for k, v in c.to_record_batch().to_pydict().items()
+        if k == "RecordingInfo:name"
+    ]
+    # named after the run, not listed by its start time in the viewer
+    assert names == [[[f"quick {finished_run.name}"]]], names
     s = _summary(path)
     from pipeline.registry import STAGES
 
