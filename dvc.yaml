@@ -89,6 +89,7 @@ stages:
     params:
     - align
     - exp
+    - skills
     outs:
     - ${run}/align
   fit_dmp:
@@ -97,6 +98,14 @@ stages:
     - ${run}/align
     - idmp/__init__.py
     - idmp/basis.py
+    - idmp/control/__init__.py
+    - idmp/control/_jit.py
+    - idmp/control/controllers.py
+    - idmp/control/envelope.py
+    - idmp/control/gains.py
+    - idmp/control/kernels.py
+    - idmp/control/rbf.py
+    - idmp/control/tracking_metrics.py
     - idmp/dmp.py
     - idmp/dmp_plus.py
     - idmp/errors.py
@@ -115,19 +124,30 @@ stages:
     - pipeline/contracts/models.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/rollouts.py
+    - pipeline/contracts/runs.py
+    - pipeline/contracts/scores.py
     - pipeline/contracts/stage.py
     - pipeline/errors.py
+    - pipeline/figures/__init__.py
+    - pipeline/figures/common.py
+    - pipeline/figures/skill_history.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/model_factory.py
+    - pipeline/obstacle_geometry.py
     - pipeline/preprocess.py
     - pipeline/progress.py
     - pipeline/recording.py
     - pipeline/segment.py
+    - pipeline/skills/__init__.py
+    - pipeline/skills/history.py
+    - pipeline/skills/layout.py
+    - pipeline/skills/store.py
     - pipeline/stages/__init__.py
     - pipeline/stages/fit_dmp.py
     params:
     - dmp
+    - skills
     outs:
     - ${run}/fit_dmp
   grow_idmp:
@@ -377,6 +397,7 @@ stages:
     - pipeline/report/obstacle.py
     - pipeline/report/provenance.py
     - pipeline/report/simulation.py
+    - pipeline/report/skill.py
     - pipeline/report/styles.py
     - pipeline/segment.py
     - pipeline/stages/__init__.py

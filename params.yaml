@@ -7,6 +7,11 @@ record: true
 progress: true
 threads: 1
 jobs: null
+skill: null
+skills:
+  store: skills
+  name: null
+  version: null
 exp:
   name: quick
   kind: self

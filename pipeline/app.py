@@ -27,7 +27,7 @@ from omegaconf.errors import OmegaConfBaseException
 from threadpoolctl import threadpool_limits
 
 from idmp.errors import ParameterError
-from pipeline import artifacts, config, config_checks, recording, registry
+from pipeline import artifacts, config, config_checks, recording, registry, skill_session
 from pipeline.contracts import report as report_contract
 from pipeline.contracts import scores
 from pipeline.errors import ConfigError, DataError
@@ -105,6 +105,8 @@ def execute(
             except ParameterError as exc:  # a value the library refuses that validation let through
                 raise ConfigError(f"{name}: {exc}") from exc
             log.info("%s: done in %.2f s", name, time.time() - started)
+            if name == "score":  # a session of a stored skill saves its next version once scored
+                skill_session.publish(rd, cfg)
     finally:
         publish_results(rd)
         if cfg.record:
@@ -134,6 +136,7 @@ def main(cfg: DictConfig) -> None:
         if cfg.params_file:
             cfg = load_params(cfg, cfg.params_file)
         config_checks.validate(cfg)
+        cfg = skill_session.resolve(cfg, list(hc.overrides.task))
         if multirun and cfg.run_dir:
             raise ConfigError("run_dir fixes one directory; a sweep needs one per variant: drop run_dir")
         run_path = Path(cfg.run_dir) if cfg.run_dir else Path(hc.runtime.output_dir)

@@ -313,6 +313,19 @@ class SimConfig:
 
 
 @dataclass
+class SkillsConfig:
+    """The skill store (:mod:`pipeline.skills.store`) and the stored skill a run grows.
+
+    ``name`` and ``version`` are not for the command line: the app fills them from ``skill``
+    (``NAME`` or ``NAME@vK``), resolving the latest version, so that a stage's key names the
+    immutable version it read."""
+
+    store: str = "skills"
+    name: str | None = None
+    version: int | None = None
+
+
+@dataclass
 class Config:
     """The whole run.  ``stage`` is a plain field (a config group of that name would clash)."""
 
@@ -337,6 +350,10 @@ class Config:
     # Worker processes a stage runs its independent cases in (simulate, grow_idmp, score); null: every
     # core, but one inside a sweep whose launcher runs variants in parallel.  Results do not depend on it.
     jobs: int | None = None
+    # A stored skill to grow (NAME: its latest version; NAME@vK: that one), saved as the next version
+    # once the run is scored; a name not in the store is created from the logs (v1: the DMP).
+    skill: str | None = None
+    skills: SkillsConfig = field(default_factory=SkillsConfig)
     exp: ExperimentConfig = field(default_factory=ExperimentConfig)
     data: DataConfig = field(default_factory=DataConfig)
     align: AlignConfig = field(default_factory=AlignConfig)

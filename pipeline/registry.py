@@ -66,8 +66,8 @@ def _stage(module: ModuleType, needs: tuple[str, ...], sections: tuple[str, ...]
 #: Every stage, in run order; "all" in ``stage=`` means this whole sequence.
 STAGES: tuple[Stage, ...] = (
     _stage(ingest, (), ("data",), data_deps=("data/lasa", "data/letters", "data/obstacle")),
-    _stage(align, ("ingest",), ("align", "exp")),
-    _stage(fit_dmp, ("align",), ("dmp",)),
+    _stage(align, ("ingest",), ("align", "exp", "skills")),
+    _stage(fit_dmp, ("align",), ("dmp", "skills")),
     _stage(grow_idmp, ("align", "fit_dmp"), ("idmp",)),
     _stage(simulate, ("align", "fit_dmp", "grow_idmp"), ("controller", "sim")),
     _stage(score, ("align", "fit_dmp", "grow_idmp", "simulate"), ()),

@@ -54,6 +54,7 @@ NON_RESULT_KEYS = (
     "progress",
     "threads",
     "jobs",
+    "skills.store",
 )
 _MAX_NAME = 80
 

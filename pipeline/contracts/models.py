@@ -13,12 +13,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 import idmp
 from pipeline import artifacts
 
 INDEX = "models.json"
 BASE_MODELS = "models"
 SKILLS = "skills"
+#: ``fit_dmp`` of a run growing a stored skill: the controller network stored with it (the weights the
+#: run's incremental controller starts from), as :meth:`idmp.control.IncrementalRBF.state` gave them.
+STORED_NETWORK = "stored_network.npz"
 
 
 @dataclass
@@ -67,3 +72,12 @@ def load_index(stage_dir: Path) -> ModelIndex:
 def load_model(stage_dir: Path, case: str, placement: str | None = None) -> Any:
     """The model of a case (a DMP from ``fit_dmp``, an IDMP from ``grow_idmp``)."""
     return idmp.load(stage_dir / load_index(stage_dir).file(case, placement))
+
+
+def load_stored_network(stage_dir: Path) -> dict[str, Any] | None:
+    """The stored skill's network that ``fit_dmp`` took from the store, or None (none stored)."""
+    path = stage_dir / STORED_NETWORK
+    if not path.exists():
+        return None
+    with np.load(path, allow_pickle=False) as npz:
+        return {k: npz[k] for k in npz.files}

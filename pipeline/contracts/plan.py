@@ -90,12 +90,28 @@ class Plan:
         ``dmp.placement`` alone.
     dmp_plus_solvers : list of str
         DMP+ solvers every task is fitted with.
+    skill : str or None
+        The stored skill (:mod:`pipeline.skills.store`) this run grows or creates; None: none.
+    skill_version : int or None
+        The version grown from; None: the run creates the skill (its base DMP becomes ``v1``).
     """
 
     kind: Kind
     tasks: list[Task]
     placements: list[str] = field(default_factory=list)
     dmp_plus_solvers: list[str] = field(default_factory=lambda: ["local"])
+    skill: str | None = None
+    skill_version: int | None = None
+
+    @property
+    def grows_stored_skill(self) -> bool:
+        """Whether the skill grown comes from the store (no base DMP is fitted)."""
+        return self.skill is not None and self.skill_version is not None
+
+    @property
+    def creates_skill(self) -> bool:
+        """Whether this run creates the stored skill (its base DMP is ``v1``)."""
+        return self.skill is not None and self.skill_version is None
 
     @property
     def compares_placements(self) -> bool:
@@ -121,4 +137,11 @@ def load_aligned(stage_dir: Path) -> dict[str, AlignedDemo]:
 def load_plan(stage_dir: Path) -> Plan:
     raw: dict[str, Any] = artifacts.load_json(stage_dir / TASKS)
     tasks = [artifacts.from_record(Task, t) for t in raw["tasks"]]
-    return Plan(Kind(raw["kind"]), tasks, list(raw["placements"]), list(raw["dmp_plus_solvers"]))
+    return Plan(
+        Kind(raw["kind"]),
+        tasks,
+        list(raw["placements"]),
+        list(raw["dmp_plus_solvers"]),
+        raw.get("skill"),
+        raw.get("skill_version"),
+    )

@@ -89,7 +89,8 @@ class RunEntry:
     samples, completed, diverged, violated, collisions, centres : run outcome
         ``centres``: the network's size after the run (0 without a network).
     reused_from : str or None
-        ``incremental_nn``: the trajectory whose learned network this run started from.
+        ``incremental_nn``: the trajectory whose learned network this run started from
+        (``"stored skill"``: the network stored with the skill the run grows).
     """
 
     case: str

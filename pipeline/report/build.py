@@ -36,7 +36,7 @@ from pipeline.contracts.rollouts import Rollout, placement_suffix
 from pipeline.contracts.runs import RunEntry
 from pipeline.contracts.scores import Score
 from pipeline.figures import growth
-from pipeline.report import accuracy, obstacle, simulation, styles
+from pipeline.report import accuracy, obstacle, simulation, skill, styles
 from pipeline.report.markdown import Section, md_table
 from pipeline.report.provenance import command_line, git_commit, overrides_of
 
@@ -163,6 +163,8 @@ def experiment_section(
     out: Path,
 ) -> Section:
     """The section of the plan's kind, its records loaded from the stage directories."""
+    if plan.grows_stored_skill:
+        return skill.section(plan, grown)
     if plan.kind is Kind.self:
         return accuracy.section(plan, [*fitted, *grown], rows, out, int(cfg.dmp.n_kernels))
     aligned = plan_contract.load_aligned(inputs["align"])

@@ -32,10 +32,15 @@ log = logging.getLogger(__name__)
 ROOT = "/align"
 
 
-def make_plan(exp: DictConfig, by_case: dict[str, list[int]]) -> Plan:
+def make_plan(exp: DictConfig, by_case: dict[str, list[int]], skills: DictConfig | None = None) -> Plan:
     """The tasks of the experiment, with experiment 1's within-run comparisons: every case once per
     kernel count of ``exp.n_kernels`` (case ``<case>.k<n>``), and the kernel placements and DMP+
-    solvers every task is fitted with."""
+    solvers every task is fitted with.
+
+    With a stored skill (``skills.name``): growing version ``skills.version``, one task per case of the
+    logs, in name order, each continuing from the one before (``exp.chain``), none with base
+    demonstrations (the base is the stored skill); creating it, the one case of the logs is both the
+    base (all its demonstrations with ``exp.fit_all_base_demos``) and the target."""
 
     def pick(case: str) -> str:
         if case not in by_case:
@@ -52,7 +57,10 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]]) -> Plan:
 
     blocks = dict(exp.blocks)
     kind = Kind(exp.kind)
-    if kind is Kind.self:
+    skill = None if skills is None else skills.name
+    if skill is not None:
+        tasks = _skill_tasks(exp, by_case, skill, skills.version, pick)
+    elif kind is Kind.self:
         tasks = [Task(c, c, [pick(c)], pick(c), c, c) for c in sorted(by_case)]
     else:
         if len(exp.base) != 1:
@@ -79,7 +87,31 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]]) -> Plan:
             for t in tasks
             for n in counts
         ]
-    return Plan(kind, tasks, [p.value for p in exp.placements], [s.value for s in exp.dmp_plus_solvers])
+    return Plan(
+        kind,
+        tasks,
+        [p.value for p in exp.placements],
+        [s.value for s in exp.dmp_plus_solvers],
+        skill,
+        None if skills is None else skills.version,
+    )
+
+
+def _skill_tasks(
+    exp: DictConfig, by_case: dict[str, list[int]], skill: str, version: int | None, pick
+) -> list[Task]:
+    """The tasks of a session of a stored skill (see :func:`make_plan`)."""
+    cases = sorted(by_case)
+    if version is not None:
+        return [Task(c, c, [], pick(c), f"{skill}.v{version}", skill) for c in cases]
+    if len(cases) != 1:
+        raise DataError(
+            f"creating skill {skill!r} needs the demonstrations of one case; the logs give {cases}: "
+            "create it from one recording, then grow it with the others"
+        )
+    (case,) = cases
+    base_ids = [demo_id(case, i) for i in by_case[case]] if exp.fit_all_base_demos else [pick(case)]
+    return [Task(case, case, base_ids, pick(case), case, case)]
 
 
 def run(ctx: StageContext) -> list[Path]:
@@ -92,7 +124,7 @@ def run(ctx: StageContext) -> list[Path]:
     by_case: dict[str, list[int]] = {}
     for d in demos:
         by_case.setdefault(d.source, []).append(d.index)
-    plan = make_plan(ctx.cfg.exp, by_case)
+    plan = make_plan(ctx.cfg.exp, by_case, ctx.cfg.skills)
     if plan.kind is Kind.styles:
         members = list(dict.fromkeys([*plan.tasks[0].base, *(t.target for t in plan.tasks)]))
         for key, demo in zip(members, preprocess.align_styles([aligned[k] for k in members])):

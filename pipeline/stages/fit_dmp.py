@@ -16,12 +16,15 @@ Artifacts: the base models and their index (:mod:`pipeline.contracts.models`) an
 
 from __future__ import annotations
 
+import functools
 import logging
+import shutil
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
@@ -35,11 +38,15 @@ from pipeline.contracts.stage import StageContext
 from pipeline.model_factory import make, rollout_to
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress
-from pipeline.recording import REFERENCE, colour, log_path, log_trace, spatial3d
+from pipeline.recording import REFERENCE, colour, log_path, log_series, log_trace, spatial3d
+from pipeline.skills.history import history
+from pipeline.skills.store import SkillRef, SkillStore, StoredVersion
 
 log = logging.getLogger(__name__)
 
 ROOT = "/dmp"
+#: Growing a stored skill: its line of versions (:func:`lineage_of`), for the recording.
+LINEAGE = "lineage.json"
 
 
 def fit(cls: type, dmp_cfg: DictConfig, demos: Sequence[AlignedDemo], **override: Any) -> tuple[Any, float]:
@@ -54,6 +61,42 @@ def fit(cls: type, dmp_cfg: DictConfig, demos: Sequence[AlignedDemo], **override
     return model, time.perf_counter() - start
 
 
+def stored_skill(skills: DictConfig, plan: plan_contract.Plan) -> StoredVersion | None:
+    """The stored version the plan grows (read from ``skills.store``, verified), or None."""
+    if not plan.grows_stored_skill:
+        return None
+    stored = SkillStore(skills.store).get(SkillRef(str(plan.skill), plan.skill_version))
+    log.info("fit_dmp: the base is the stored skill %s (%s); no DMP fitted", stored.ref, stored.model_path)
+    return stored
+
+
+def lineage_of(skills: DictConfig, stored: StoredVersion) -> list[dict[str, Any]]:
+    """Per version of the stored skill's line, oldest first, up to the one grown: its increments
+    (cumulative), network size and first-second tracking error -- what the recording draws."""
+    rows = {r.version: r for r in history(SkillStore(skills.store), stored.name)}
+    line, k = [], stored.version
+    while k is not None and k in rows:
+        line.append(rows[k])
+        k = rows[k].parent
+    return [
+        {
+            "version": r.version,
+            "increments": r.n_increments,
+            "centres": r.n_centres,
+            "first_second_mm": r.first_second_mm,
+        }
+        for r in reversed(line)
+    ]
+
+
+def n_weights(model: Any) -> int:
+    """Learnt weights per dimension: a DMP's kernels (DMP+: a weight and a bias each); a grown IDMP's
+    2 n + M (theta, theta_C and one per increment)."""
+    if isinstance(model, idmp.IDMP):
+        return 2 * model.dmp.n_kernels + model.n_increments_
+    return int(model.weights_.shape[0])
+
+
 def run(ctx: StageContext) -> list[Path]:
     aligned = plan_contract.load_aligned(ctx.input("align"))
     plan = plan_contract.load_plan(ctx.input("align"))
@@ -63,6 +106,12 @@ def run(ctx: StageContext) -> list[Path]:
     index = models.ModelIndex()
     out: list[Rollout] = []
     outputs: list[Path] = []
+    stored = stored_skill(ctx.cfg.skills, plan)
+    if stored is not None and stored.network_path is not None:
+        copy = functools.partial(shutil.copyfile, stored.network_path)
+        outputs.append(artifacts.write_with(ctx.out / models.STORED_NETWORK, copy))
+    if stored is not None:
+        outputs.append(artifacts.save_json(ctx.out / LINEAGE, lineage_of(ctx.cfg.skills, stored)))
     for task in progress(plan.tasks, desc="fit_dmp", unit="case", enabled=ctx.progress):
         target = aligned[task.target]
         for placement in placements:
@@ -70,7 +119,11 @@ def run(ctx: StageContext) -> list[Path]:
             if task.n_kernels is not None:
                 over["n_kernels"] = task.n_kernels
             file = models.base_model_file(task.base_name, placement, first=placement == placements[0])
-            if file not in bases:
+            if file not in bases and stored is not None:  # the stored skill is the base: nothing fitted
+                bases[file] = (stored.model(), 0.0)
+                copy = functools.partial(shutil.copyfile, stored.model_path)
+                outputs.append(artifacts.write_with(ctx.out / file, copy))
+            elif file not in bases:
                 bases[file] = fit(idmp.DMP, dmp_cfg, [aligned[k] for k in task.base], **over)
                 outputs.append(artifacts.write_with(ctx.out / file, bases[file][0].save))
             index.add(task.case, placement, file)
@@ -84,7 +137,7 @@ def run(ctx: StageContext) -> list[Path]:
             for method, (model, fit_s), solver in fitted:
                 label = method_label(method, placement, solver, show_placement=plan.compares_placements)
                 y = rollout_to(model, target.t, target.x)
-                n = int(model.weights_.shape[0])  # learnt weights per dimension (DMP+: a weight and a bias)
+                n = n_weights(model)
                 out.append(
                     Rollout(task.case, method, label, target.t, y, target.x, fit_s, n, placement, solver)
                 )
@@ -95,7 +148,17 @@ def run(ctx: StageContext) -> list[Path]:
 
 
 def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
-    """``/dmp/<case>/<method>``: each rollout over ``time``; ``/dmp/<case>/demo``: the demonstration."""
+    """``/dmp/<case>/<method>``: each rollout over ``time``; ``/dmp/<case>/demo``: the demonstration;
+    growing a stored skill, ``/dmp/lineage/*``: its versions on timeline ``version`` (network size,
+    first-second tracking error, increments) and, on ``increment``, the version each increment is in."""
+    if (stage_dir / LINEAGE).exists():
+        line = artifacts.load_json(stage_dir / LINEAGE)
+        versions = np.array([v["version"] for v in line])
+        for key in ("increments", "centres", "first_second_mm"):
+            values = np.array([np.nan if v[key] is None else v[key] for v in line], dtype=float)
+            log_series(rec, f"{ROOT}/lineage/{key}", "version", versions, values, also_time=True)
+        at = np.array([v["increments"] for v in line])
+        log_series(rec, f"{ROOT}/lineage/version", "increment", at, versions, also_time=True)
     seen: set[str] = set()
     for r in rollouts.load(stage_dir):
         if r.case not in seen:
@@ -107,4 +170,16 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
     """The baselines' rollouts in 3-D, coloured by method (from above for planar skills)."""
     paths = [r.target for r in rollouts.load(stage_dir)] if (stage_dir / rollouts.ROLLOUTS).exists() else []
-    return spatial3d(ROOT, "dmp: baseline rollouts (m)", paths)
+    view = spatial3d(ROOT, "dmp: baseline rollouts (m)", paths)
+    if not (stage_dir / LINEAGE).exists():
+        return view
+    plots = [
+        rrb.TimeSeriesView(origin=f"{ROOT}/lineage/{key}", name=name)
+        for key, name in (
+            ("centres", "network centres per version"),
+            ("first_second_mm", "first-second tracking error per version (mm)"),
+            ("increments", "increments per version"),
+            ("version", "version of each increment"),
+        )
+    ]
+    return rrb.Horizontal(view, rrb.Vertical(*plots), name="dmp: base and the stored skill's lineage")

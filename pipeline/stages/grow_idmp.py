@@ -143,14 +143,20 @@ def _grow_task(
     for placement in placements:
         labels = {m: method_label(m, placement, show_placement=plan.compares_placements) for m in Method}
         base = models.load_model(ctx.input("fit_dmp"), task.case, placement)
-        skill = copy.deepcopy(chained[placement]) if placement in chained else _new_skill(base, ctx.cfg)
+        if placement in chained:  # the chain: continue the previous task's skill
+            skill = copy.deepcopy(chained[placement])
+        elif isinstance(base, idmp.IDMP):  # a stored skill already grown: it keeps growing
+            skill = copy.deepcopy(base)
+        else:
+            skill = _new_skill(base, ctx.cfg)
         fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit, t, x, xd, xdd)
         file = models.skill_file(task.case, placement, first=placement == placements[0])
         outputs.append(artifacts.write_with(ctx.out / file, skill.save))
-        out.append(_grown(task.case, skill, demo, fit_s, base.n_kernels, labels[Method.idmp], placement))
+        n = skill.dmp.n_kernels
+        out.append(_grown(task.case, skill, demo, fit_s, n, labels[Method.idmp], placement))
         skills[placement] = skill
         if plan.kind is Kind.self:
-            n_equal = 2 * base.n_kernels + skill.n_increments_
+            n_equal = 2 * n + skill.n_increments_
             start = time.perf_counter()
             equal = make(idmp.DMP, ctx.cfg.dmp, n_kernels=n_equal, placement=placement).fit(t, x, xd, xdd)
             y = rollout_to(equal, t, x)

@@ -36,7 +36,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from omegaconf import DictConfig, OmegaConf
 
-from idmp.control import ControllerKind, Envelope
+from idmp.control import ControllerKind, Envelope, IncrementalRBF
 from idmp.control import make_controller as make_library_controller
 from pipeline import artifacts, sim_views
 from pipeline.contracts import models, rollouts, runs
@@ -56,6 +56,8 @@ from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
 from pipeline.sim.world import commanded_plan
 
 log = logging.getLogger(__name__)
+#: What a run's ``previous`` names when its network came from the store (not from a run of this one).
+STORED = "stored skill"
 
 ROOT = "/sim"
 
@@ -109,7 +111,8 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
     :func:`select_cases`."""
     sim = ctx.cfg.sim
     aligned = plan_contract.load_aligned(ctx.input("align"))
-    tasks = plan_contract.load_plan(ctx.input("align")).tasks
+    plan = plan_contract.load_plan(ctx.input("align"))
+    tasks = plan.tasks
     obstacle = sim.scene.value == "obstacle"
     by_targets = sim.goals.value == "obstacle_targets"
 
@@ -134,7 +137,9 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
         ]
 
     out: list[Trajectory] = []
-    if sim.include_base and tasks:
+    # A stored skill's session executes what it stores: the base DMP when it creates the skill (v1),
+    # the grown skill when it grows one (whose base, the stored version, has no demonstrations here).
+    if (sim.include_base or plan.creates_skill) and tasks and tasks[0].base:
         task0 = tasks[0]
         demo = aligned[task0.base[0]]
         base = models.load_model(ctx.input("fit_dmp"), task0.case)
@@ -145,7 +150,7 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
     for r in rollouts.load(ctx.input("grow_idmp")):
         if r.method is Method.idmp:
             grown.setdefault(r.case, r)  # the first placement's skill
-    for task in tasks:
+    for task in [] if plan.creates_skill else tasks:
         r = grown.get(task.case)
         if r is None:
             continue
@@ -275,17 +280,19 @@ def run_group(
     methods: list[Controller],
     carry: bool,
     terms: list[tuple[bytes, Terms]],
+    initial: dict[str, np.ndarray] | None = None,
 ) -> list[Done]:
     """Execute every (trajectory, controller) of the group, trajectory by trajectory, with the nominal
     model and the plans' ``terms``; ``carry``: each run starts from the network the run before it
-    learned (``incremental_nn``, skill to skill)."""
+    learned (``incremental_nn``, skill to skill), the first from ``initial`` (a stored skill's network,
+    as :meth:`idmp.control.IncrementalRBF.state` gave it) if given."""
     sim = ctx.cfg.sim
     model = _nominal(float(sim.model_error), int(sim.model_seed))
     for key, known in terms:
         model.add(key, known)
     done: list[Done] = []
-    carried: Any = None
-    previous: str | None = None
+    carried: Any = None if initial is None else IncrementalRBF.from_state(initial)
+    previous: str | None = None if initial is None else STORED
     for traj in trajs:
         for method in methods:
             scene = make_scene(traj, sim)
@@ -363,7 +370,13 @@ def run(ctx: StageContext) -> list[Path]:
         unit="plan",
         enabled=ctx.progress,
     )
-    groups = ([(ctx, trajs, chained, True, terms)] if chained and trajs else []) + (
+    initial = models.load_stored_network(ctx.input("fit_dmp"))
+    if initial is not None:
+        log.info(
+            "simulate: incremental_nn starts from the stored skill's network (%d centres)",
+            len(initial["centres"]),
+        )
+    groups = ([(ctx, trajs, chained, True, terms, initial)] if chained and trajs else []) + (
         [(ctx, [traj], others, False, [known]) for traj, known in zip(trajs, terms)] if others else []
     )
     results = map_ordered(

@@ -1,0 +1,36 @@
+"""The report's section of a session growing a stored skill (``skill=NAME``, :mod:`pipeline.skill_session`).
+
+The experiment's own section needs the base demonstrations, which a stored skill's session does not
+have (its base is the stored version); this one says what was grown from what.  The growth curves, the
+simulation (warm-started against from-scratch) and the scores follow in the report's common sections.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from pipeline.contracts.plan import Plan
+from pipeline.contracts.rollouts import Rollout
+from pipeline.report.markdown import Section, fmt, md_table
+
+HEADER = ["case", "increments (all sessions)", "e(first)", "e(last)", "parameters / dim"]
+
+
+def section(plan: Plan, grown: Sequence[Rollout]) -> Section:
+    """What this session grew: the stored version it started from, and each case's skill after it."""
+    rows = [
+        [r.case, str(r.increments), fmt(float(r.errors[0])), fmt(float(r.errors[-1])), str(r.n_params)]
+        for r in grown
+        if r.grown
+    ]
+    text = [
+        f"## Skill session: `{plan.skill}` grown from v{plan.skill_version}",
+        "",
+        f"The base is the stored skill `{plan.skill}@v{plan.skill_version}` (no DMP was fitted); it kept "
+        "growing towards this session's demonstrations, each case continuing from the one before.  The "
+        "next version is saved once the run is scored (`python -m pipeline.skills history "
+        f"{plan.skill}`).",
+        "",
+        md_table(HEADER, rows),
+    ]
+    return Section("\n".join(text), [])
