@@ -97,6 +97,7 @@ stages:
     deps:
     - ${run}/align
     - idmp/__init__.py
+    - idmp/added_style.py
     - idmp/basis.py
     - idmp/control/__init__.py
     - idmp/control/_jit.py
@@ -156,6 +157,7 @@ stages:
     - ${run}/align
     - ${run}/fit_dmp
     - idmp/__init__.py
+    - idmp/added_style.py
     - idmp/basis.py
     - idmp/dmp.py
     - idmp/dmp_plus.py
@@ -199,6 +201,7 @@ stages:
     - ${run}/fit_dmp
     - ${run}/grow_idmp
     - idmp/__init__.py
+    - idmp/added_style.py
     - idmp/basis.py
     - idmp/control/__init__.py
     - idmp/control/_jit.py
@@ -266,6 +269,7 @@ stages:
     - ${run}/grow_idmp
     - ${run}/simulate
     - idmp/__init__.py
+    - idmp/added_style.py
     - idmp/basis.py
     - idmp/control/__init__.py
     - idmp/control/_jit.py
@@ -340,6 +344,7 @@ stages:
     - ${run}/simulate
     - ${run}/score
     - idmp/__init__.py
+    - idmp/added_style.py
     - idmp/basis.py
     - idmp/control/__init__.py
     - idmp/control/_jit.py

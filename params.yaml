@@ -10,6 +10,7 @@ jobs: null
 skill: null
 skills:
   store: skills
+  style: null
   name: null
   version: null
 exp:

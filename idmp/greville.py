@@ -51,7 +51,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ["pinv_append", "lstsq_append", "LstsqAppend"]
+__all__ = ["pinv_append", "lstsq_append", "LstsqAppend", "solve_appended"]
 
 
 # --------------------------------------------------------------------------- #
@@ -397,3 +397,15 @@ class LstsqAppend:
         bTY = cY + Vn @ np.linalg.solve(G, _ct(dVn) @ (W2 - d @ cY))
         W_new = np.vstack([W2 - d @ bTY, bTY])
         return W_new[:, 0] if vector else W_new
+
+
+def solve_appended(
+    lemma1: LstsqAppend, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The modification weights of eq. (23) by a Lemma 1 solver for :math:`\\Psi` made once per growth:
+    ``(theta_C, theta_U)`` of the target columns ``delta_f`` on ``[Psi, -upsilon]`` weighted by
+    :math:`\\Gamma / (1 - \\Gamma)` (:func:`idmp.idmp.modification_weights` without the reuse)."""
+    Y = delta_f * (gamma / (1.0 - gamma))[:, None]
+    W = lemma1.solve(lemma1.A_pinv @ Y, Y, -upsilon)
+    n = lemma1.A.shape[1]
+    return W[:n], W[n:]

@@ -36,11 +36,12 @@ from threadpoolctl import ThreadpoolController
 from tqdm.auto import tqdm
 
 from . import persistence
+from .added_style import add_style
 from .basis import normalized_features
 from .dmp import DMP, start_velocity
 from .dmp_plus import DMPPlus
 from .errors import ParameterError
-from .greville import LstsqAppend
+from .greville import LstsqAppend, solve_appended
 from .phase import phase
 from .primitive import PreparedRollout, Primitive
 from .transition import TransitionState, Zeta, enhancement_nodes, grown_forcing, incremental_features
@@ -61,17 +62,7 @@ def modification_weights(
     in the minimum-norm least-squares sense, from :math:`\\Psi^+` and the current block
     :math:`\\Upsilon`.
     """
-    return _modification_weights(LstsqAppend(Psi, Psi_pinv, rcond=rcond), gamma, upsilon, delta_f)
-
-
-def _modification_weights(
-    lemma1: LstsqAppend, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`modification_weights` with a Lemma 1 solver for :math:`\\Psi` made once per growth."""
-    Y = delta_f * (gamma / (1.0 - gamma))[:, None]
-    W = lemma1.solve(lemma1.A_pinv @ Y, Y, -upsilon)
-    n = lemma1.A.shape[1]
-    return W[:n], W[n:]
+    return solve_appended(LstsqAppend(Psi, Psi_pinv, rcond=rcond), gamma, upsilon, delta_f)
 
 
 _blas_controller: ThreadpoolController | None = None
@@ -215,6 +206,11 @@ class IDMP:
             )
         return self._grow(demos)
 
+    def add_style(self, name: str, t, x, xd=None, xdd=None) -> IDMP:
+        """Add a style to a grown multi-style skill, its weights at every stored state from the same
+        nodes; the stored styles are left as they were (:func:`idmp.added_style.add_style`)."""
+        return add_style(self, name, t, x, xd, xdd)
+
     def _grow(self, targets: dict[str, list[Demo]]) -> IDMP:
         # Growth works on small matrices (T x m, m <= a few dozen), where BLAS threads cost more
         # in synchronisation than they gain: run it single-threaded.
@@ -287,7 +283,7 @@ class IDMP:
                 [eta, enhancement_nodes(phi, self.W_e_[:, -1:], self.beta_e_[-1:], self.zeta)]
             )
             gamma, upsilon = incremental_features(phi_sum, s, eta)
-            theta_C, theta_U = _modification_weights(lemma1, gamma, upsilon, delta_f)
+            theta_C, theta_U = solve_appended(lemma1, gamma, upsilon, delta_f)
             self._theta_C.append(theta_C.reshape(n, S, d).transpose(1, 0, 2))
             self._theta_U.append(theta_U.reshape(-1, S, d).transpose(1, 0, 2))
             self._targets.append(goals)

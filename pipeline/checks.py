@@ -132,6 +132,8 @@ def from_artifacts(experiment: str, inputs: Mapping[str, Path]) -> list[Score]:
     aligned = plan_contract.load_aligned(inputs["align"])
     plan = plan_contract.load_plan(inputs["align"])
     grown = rollouts.load(inputs["grow_idmp"])
+    if plan.kind is Kind.styles and plan.skill is not None:
+        return []  # a session of a stored skill has not the base's demonstration the ratios compare to
     if plan.kind is Kind.styles:
         fitted = rollouts.load(inputs["fit_dmp"])
         base_demo = aligned[plan.tasks[0].base[0]].x

@@ -321,6 +321,8 @@ class SkillsConfig:
     immutable version it read."""
 
     store: str = "skills"
+    # Adding a style to a stored multi-style skill: its name (null: the case's, the log's stem).
+    style: str | None = None
     name: str | None = None
     version: int | None = None
 

@@ -3,6 +3,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.special import expit
 
+import idmp
 from idmp import DMP, IDMP, DMPPlus, Primitive, TransitionState, Zeta
 from idmp.basis import kernel_activations, normalized_features
 from idmp.phase import phase
@@ -215,3 +216,39 @@ def test_zeta_is_a_str_enum_and_the_skill_stores_a_plain_string(demo):
     by_name = IDMP(dmp, max_increments=3, zeta="softplus").fit(t, target_with_bump(t, x))
     assert type(by_member.zeta) is str and by_member.zeta == "softplus"
     assert_array_equal(by_member.rollout(t), by_name.rollout(t))
+
+
+def _letters_like(t):
+    base = np.column_stack([np.sin(np.pi * t), t**2]) * 0.05
+    styles = {
+        k: base + 0.01 * np.column_stack([np.sin((j + 2) * np.pi * t) ** 2, np.cos((j + 1) * np.pi * t) - 1])
+        for j, k in enumerate("wzkl")
+    }
+    return idmp.DMP(n_kernels=10).fit(t, base), styles
+
+
+def test_a_style_added_later_equals_growing_it_with_the_others():
+    """add_style: the new style's states equal fit_styles with every style from the start (the nodes are
+    data-independent, each style its own least squares); the stored styles' states stay bit for bit."""
+    t = np.linspace(0.0, 1.0, 300)
+    dmp, styles = _letters_like(t)
+    full = idmp.IDMP(dmp, max_increments=8, tol=None, seed=0).fit_styles(t, styles)
+    part = idmp.IDMP(dmp, max_increments=8, tol=None, seed=0).fit_styles(t, {k: styles[k] for k in "wzk"})
+    before = {(k, m): part.style(k, m).rollout(t) for k in "wzk" for m in range(9)}
+    part.add_style("l", t, styles["l"])
+    assert part.styles_ == full.styles_ == list("wzkl")
+    for m in range(9):
+        for k in "wzkl":
+            assert_allclose(part.style(k, m).rollout(t), full.style(k, m).rollout(t), rtol=0, atol=1e-9)
+        for k in "wzk":
+            assert_array_equal(part.style(k, m).rollout(t), before[k, m])
+
+
+def test_add_style_refuses_a_known_name_and_an_ungrown_skill():
+    t = np.linspace(0.0, 1.0, 300)
+    dmp, styles = _letters_like(t)
+    with pytest.raises(idmp.ParameterError, match="needs a grown skill"):
+        idmp.IDMP(dmp, max_increments=3).add_style("w", t, styles["w"])
+    grown = idmp.IDMP(dmp, max_increments=3, tol=None).fit_styles(t, {"w": styles["w"]})
+    with pytest.raises(idmp.ParameterError, match="already has a style 'w'"):
+        grown.add_style("w", t, styles["w"])

@@ -18,6 +18,7 @@ import rerun.chunk as rrc
 from numpy.testing import assert_allclose, assert_array_equal
 
 import idmp
+from pipeline.contracts import plan as plan_contract
 from pipeline.contracts import rollouts
 from pipeline.demo_bags import write_touch_bag
 from pipeline.skills.store import SkillStore
@@ -221,3 +222,41 @@ def test_ones_own_bags_a_session_a_day(tmp_path: Path) -> None:
     summary = json.loads((_run_dir(tmp_path, "tuesday") / "simulate" / "summary.json").read_text())
     first = next(r for r in summary["runs"] if r["controller"] == "incremental_nn")
     assert first["reused_from"] == "stored skill"
+
+
+def test_a_session_adds_a_style_to_a_stored_multi_style_skill(tmp_path: Path) -> None:
+    """experiment=grow_letters: v1 the DMP of 'a', v2 grown to style w, v3 with style z added
+    (``skills.style`` names it): w's states stay bit for bit, and z's equal growing w and z together."""
+    for letter, extra in (("a", []), ("w", []), ("z", ["skills.style=zed"])):
+        _run(
+            tmp_path,
+            "experiment=grow_letters",
+            "skill=letters",
+            f"data.files=[data/letters/{letter}.mcap]",
+            "sim.enabled=false",
+            *extra,
+        )
+    store = SkillStore(tmp_path / "skills")
+    v1, v2, v3 = (store.get("letters", k).model() for k in (1, 2, 3))
+    assert v2.styles_ == ["w"] and v3.styles_ == ["w", "zed"]
+    t = np.linspace(0.0, 3.0, 300)
+    for m in range(v2.n_increments_ + 1):
+        assert_array_equal(v3.style("w", m).rollout(t), v2.style("w", m).rollout(t))
+    aligned = {}
+    for letter in ("w", "z"):
+        (demo,) = [
+            d
+            for d in plan_contract.load_aligned(
+                _run_dir(tmp_path, f"letters/{letter}.mcap") / "align"
+            ).values()
+            if d.source == letter and d.index == 0
+        ]
+        aligned[letter] = demo
+    together = idmp.IDMP(v1, max_increments=v2.n_increments_, tol=None, seed=v2.seed).fit_styles(
+        {k: d.t for k, d in aligned.items()},
+        {k: d.x for k, d in aligned.items()},
+        {k: d.xd for k, d in aligned.items()},
+        {k: d.xdd for k, d in aligned.items()},
+    )
+    for m in range(1, v3.n_increments_ + 1):
+        assert_allclose(v3.style("zed", m).rollout(t), together.style("z", m).rollout(t), rtol=0, atol=1e-9)

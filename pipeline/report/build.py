@@ -163,7 +163,7 @@ def experiment_section(
     out: Path,
 ) -> Section:
     """The section of the plan's kind, its records loaded from the stage directories."""
-    if plan.grows_stored_skill:
+    if plan.skill is not None:
         return skill.section(plan, grown)
     if plan.kind is Kind.self:
         return accuracy.section(plan, [*fitted, *grown], rows, out, int(cfg.dmp.n_kernels))

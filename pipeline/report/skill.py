@@ -23,14 +23,20 @@ def section(plan: Plan, grown: Sequence[Rollout]) -> Section:
         for r in grown
         if r.grown
     ]
-    text = [
-        f"## Skill session: `{plan.skill}` grown from v{plan.skill_version}",
-        "",
-        f"The base is the stored skill `{plan.skill}@v{plan.skill_version}` (no DMP was fitted); it kept "
-        "growing towards this session's demonstrations, each case continuing from the one before.  The "
-        "next version is saved once the run is scored (`python -m pipeline.skills history "
-        f"{plan.skill}`).",
-        "",
-        md_table(HEADER, rows),
-    ]
+    if plan.creates_skill:
+        heading = f"## Skill session: `{plan.skill}` created"
+        what = (
+            f"`{plan.skill}` was not in the store: this session fitted its DMP on the demonstrations of "
+            f"`{plan.tasks[0].case}`, saved as v1 once the run is scored (the growth below is this run's "
+            "comparison, not stored)."
+        )
+    else:
+        heading = f"## Skill session: `{plan.skill}` grown from v{plan.skill_version}"
+        what = (
+            f"The base is the stored skill `{plan.skill}@v{plan.skill_version}` (no DMP was fitted); it kept "
+            "growing towards this session's demonstrations, each case continuing from the one before (a "
+            "multi-style skill: each case a new style).  The next version is saved once the run is scored."
+        )
+    text = [heading, "", what + f"  `python -m pipeline.skills history {plan.skill}` shows its life.", ""]
+    text.append(md_table(HEADER, rows))
     return Section("\n".join(text), [])

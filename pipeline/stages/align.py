@@ -59,7 +59,7 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]], skills: DictConfig
     kind = Kind(exp.kind)
     skill = None if skills is None else skills.name
     if skill is not None:
-        tasks = _skill_tasks(exp, by_case, skill, skills.version, pick)
+        tasks = _skill_tasks(exp, by_case, skill, skills.version, skills.style, pick)
     elif kind is Kind.self:
         tasks = [Task(c, c, [pick(c)], pick(c), c, c) for c in sorted(by_case)]
     else:
@@ -98,12 +98,15 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]], skills: DictConfig
 
 
 def _skill_tasks(
-    exp: DictConfig, by_case: dict[str, list[int]], skill: str, version: int | None, pick
+    exp: DictConfig, by_case: dict[str, list[int]], skill: str, version: int | None, style: str | None, pick
 ) -> list[Task]:
-    """The tasks of a session of a stored skill (see :func:`make_plan`)."""
+    """The tasks of a session of a stored skill (see :func:`make_plan`); ``style`` renames the one case
+    of a session that adds a style to a multi-style skill."""
     cases = sorted(by_case)
     if version is not None:
-        return [Task(c, c, [], pick(c), f"{skill}.v{version}", skill) for c in cases]
+        if style is not None and len(cases) != 1:
+            raise DataError(f"skills.style={style} names one new style; the logs give the cases {cases}")
+        return [Task(style or c, c, [], pick(c), f"{skill}.v{version}", skill) for c in cases]
     if len(cases) != 1:
         raise DataError(
             f"creating skill {skill!r} needs the demonstrations of one case; the logs give {cases}: "

@@ -38,6 +38,7 @@ from pipeline.contracts.blends import Blend
 from pipeline.contracts.plan import Kind, Task
 from pipeline.contracts.rollouts import Method, Rollout, method_label, placement_suffix
 from pipeline.contracts.stage import StageContext
+from pipeline.errors import DataError
 from pipeline.model_factory import make, rollout_to
 from pipeline.parallel import map_ordered
 from pipeline.preprocess import AlignedDemo
@@ -113,17 +114,39 @@ def _grow_styles(
     task0 = plan.tasks[0]
     targets = {task.case: aligned[task.target] for task in plan.tasks}
     base = models.load_model(ctx.input("fit_dmp"), task0.case)
-    skill = _new_skill(base, ctx.cfg)
-    by_style = [{c: getattr(d, field) for c, d in targets.items()} for field in ("t", "x", "xd", "xdd")]
-    fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit_styles, *by_style)
+    if isinstance(base, idmp.IDMP):  # a stored multi-style skill: the session's cases are new styles
+        skill = copy.deepcopy(base)
+        start = time.perf_counter()
+        for case, d in targets.items():
+            _check_new_style(skill, case)
+            skill.add_style(case, d.t, d.x, d.xd, d.xdd)
+        fit_s = time.perf_counter() - start
+    else:
+        skill = _new_skill(base, ctx.cfg)
+        by_style = [{c: getattr(d, field) for c, d in targets.items()} for field in ("t", "x", "xd", "xdd")]
+        fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit_styles, *by_style)
     file = models.styles_file(task0.base_name)
     outputs = [artifacts.write_with(ctx.out / file, skill.save)]
     out = []
     for case, demo in targets.items():
         index.add(case, ctx.cfg.dmp.placement.value, file)
-        out.append(_grown(case, skill, demo, fit_s, base.n_kernels, Method.idmp.value, style=case))
+        out.append(_grown(case, skill, demo, fit_s, skill.dmp.n_kernels, Method.idmp.value, style=case))
     outputs.append(blends.save(ctx.out, _interpolations(skill, targets)))
     return out, outputs
+
+
+def _check_new_style(skill: idmp.IDMP, case: str) -> None:
+    """A stored skill takes a new style only if it is multi-style and has none of that name."""
+    if skill.styles_ == [""]:
+        raise DataError(
+            f"the stored skill is single-style (grown by exp.kind=transfer or self): it cannot take style "
+            f"{case!r}; grow a multi-style skill (exp.kind=styles) from its DMP"
+        )
+    if case in skill.styles_:
+        raise DataError(
+            f"the stored skill already has style {case!r} (styles {skill.styles_}): name the new one with "
+            "skills.style=NEW"
+        )
 
 
 def _grow_task(
