@@ -31,6 +31,7 @@ from pipeline.errors import DataError
 from pipeline.figures.log_overview import log_overview
 from pipeline.logs.bags import open_bag
 from pipeline.logs.haptic_log import HapticLog
+from pipeline.logs.shapes import stamp_ns
 from pipeline.logs.sources import Recording, expand
 from pipeline.logs.stream import BagData, TopicStream
 from pipeline.reading import read_recording
@@ -58,14 +59,12 @@ def compose_config(overrides: list[str]) -> DictConfig:
 
 
 def _stamp_ns(msg: object) -> int | None:
+    """The message's header stamp (a TFMessage's: its first transform's), or None without a header."""
     header = getattr(msg, "header", None)
-    if header is None:  # a TFMessage's stamps are on its transforms
+    if header is None:
         transforms = getattr(msg, "transforms", None)
         header = getattr(transforms[0], "header", None) if transforms else None
-    stamp = getattr(header, "stamp", None)
-    if stamp is None:
-        return None
-    return int(stamp.sec) * 1_000_000_000 + int(getattr(stamp, "nanosec", getattr(stamp, "nsec", 0)))
+    return None if getattr(header, "stamp", None) is None else stamp_ns(header)
 
 
 def topic_info(stream: TopicStream) -> TopicInfo:

@@ -118,7 +118,7 @@ def publish(rd: RunDir, cfg: DictConfig) -> StoredVersion | None:
     network = rd.stage_dir("simulate") / runs.NETWORK
     demos = demos_contract.load(rd.stage_dir("ingest"))
     lineage = {
-        "logs": [log_record(f) for r in expand(_files(cfg)) for f in _log_files(r.path)],
+        "logs": [log_record(f) for r in expand(cfg.data.files) for f in _log_files(r.path)],
         "demos": [{"case": d.source, "index": int(d.index)} for d in demos],
         "config": OmegaConf.to_container(cfg, resolve=True, enum_to_str=True),
         "run": str(rd.path),
@@ -136,11 +136,6 @@ def publish(rd: RunDir, cfg: DictConfig) -> StoredVersion | None:
     )
     log.info("skill %s saved (parent %s): %s", saved.ref, plan.skill_version, saved.directory)
     return saved
-
-
-def _files(cfg: DictConfig) -> list[str]:
-    files = cfg.data.files
-    return [str(files)] if isinstance(files, str) else [str(f) for f in files]
 
 
 def _log_files(path: Path) -> list[Path]:

@@ -36,7 +36,6 @@ __all__ = [
     "decode_pose_stamped_cdr",
     "decode_stamped_f64_cdr",
     "encode_pose_cdr",
-    "header_stamp_ns",
     "ros2_decoder",
     "ros2_encoder",
 ]
@@ -234,12 +233,6 @@ def decode_joint_state_cdr(datas: Sequence[bytes]) -> tuple[np.ndarray, tuple[st
 # --------------------------------------------------------------------------------------------
 # Generic codec (mcap-ros2-support), failures as located DataErrors
 # --------------------------------------------------------------------------------------------
-
-
-def header_stamp_ns(msg: Any) -> int:
-    """``msg.header.stamp`` of a decoded stamped message, in absolute nanoseconds."""
-    st = msg.header.stamp
-    return int(st.sec) * 1_000_000_000 + int(st.nanosec)
 
 
 def ros2_decoder(path: str, tm: TopicMessages) -> Callable[..., Any]:

@@ -20,7 +20,7 @@ driven through a parallelogram), ``HD_CURRENT_GIMBAL_ANGLES`` :math:`(g_1, g_2, 
   -g_2 - 3\\pi/4,\\ -g_3 - \\pi)`; ``<omni_name>/pose`` (PoseStamped, frame ``reference_frame``,
   default ``/map``) with position :math:`(x, -z, y)_{HD} / 1000` m.  Its orientation applies a fixed
   rotation about z to the HD rotation that does not match the axis swap of the position (the ROS 2
-  port marks the block ``FIXME``); :meth:`DeviceModel.forward` does not reproduce that quaternion.
+  port flags that block as unverified); :meth:`DeviceModel.forward` does not reproduce that quaternion.
   ``<omni_name>/state`` (omni_msgs/OmniState) carries the pose in the driver's ``units`` parameter,
   millimetres by default, although the .msg comment says metres.
 * WPI-AIM/ros_geomagic ``geomagic_control/src/device_node.cpp``: the same joint names and mapping

@@ -49,6 +49,7 @@ __all__ = [
     "joint_samples",
     "parse_field",
     "pose_samples",
+    "stamp_ns",
     "wrench_samples",
 ]
 
@@ -217,7 +218,7 @@ def _len(obj: Any) -> int | None:
         return None
 
 
-def _stamp_ns(header: Any) -> int:
+def stamp_ns(header: Any) -> int:
     """A header's stamp in ns: ROS 2 and rosbags' ROS 1 (``sec``/``nanosec``), or ``secs``/``nsecs``."""
     st = header.stamp
     sec = st.sec if hasattr(st, "sec") else st.secs
@@ -228,7 +229,7 @@ def _stamp_ns(header: Any) -> int:
 def _stamps(headers: list[Any]) -> np.ndarray | None:
     if not headers or headers[0] is None:
         return None
-    return np.fromiter((_stamp_ns(h) for h in headers), np.int64, len(headers))
+    return np.fromiter((stamp_ns(h) for h in headers), np.int64, len(headers))
 
 
 def _unknown_type(where: _Where, role: str, expected: list[str], hint: str = "") -> DataError:

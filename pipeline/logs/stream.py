@@ -17,10 +17,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["BagData", "Encoding", "TopicStream", "normalise_msgtype"]
-
-#: ``cdr`` (ROS 2), ``ros1`` (a ROS 1 bag's serialisation) or ``json`` (the JSON sample schema).
-Encoding = str
+__all__ = ["BagData", "TopicStream", "normalise_msgtype"]
 
 
 def normalise_msgtype(name: str) -> str:
@@ -58,7 +55,7 @@ class TopicStream:
 
     topic: str
     msgtype: str
-    encoding: Encoding
+    encoding: str
     log_time: np.ndarray
     raw: list[bytes]
     decode: Callable[[bytes], Any]

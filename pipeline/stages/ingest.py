@@ -30,7 +30,7 @@ ROOT = "/ingest"
 
 
 def _inputs(data: DictConfig) -> list[Recording]:
-    recordings = expand(data.files if isinstance(data.files, str) else list(data.files))
+    recordings = expand(data.files)
     if data.cases is None:
         return recordings
     wanted = set(data.cases)
