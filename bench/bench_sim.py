@@ -1,14 +1,17 @@
 """Simulation benchmark: real-time factor of the 1 kHz loop, and the controllers compared.
 
 Prints
-1. pybullet's bare stepping speed for the arm (alone, and with the pen resting on the writing plane);
+1. pybullet's bare stepping speed for the arm (loop closed by its gear constraints, dry joint
+   friction): with zero torque (the arm swings away under gravity: alone, and in the writing scene,
+   where its pen leaves the plane within ~50 ms), and held at rest with its pen pressed on the plane
+   (a constant torque, commanded every step as torque control needs, one command per step);
 2. the real-time factor (simulated s per wall s) of ``execute``'s loop with the incremental adaptive NN
    controller carrying a network of a few hundred centres (grown over several skills), set against
-   bare stepping of the same arm (loop closed by its gear constraints, dry joint friction), pen resting
-   on the plane as in 1., measured in this process just before each run: that ratio is the target
-   (>= 0.6, PASS/FAIL); beside it the ratio to bare stepping along the run's own motion in its scene
-   (its torques replayed open loop, :mod:`pipeline.sim.replay`) and the ratio that the loop's pybullet
-   calls alone (no controller) reach, the ceiling of any controller;
+   bare stepping of the same arm held with its pen on the plane as in 1., measured in this process
+   just before each run: that ratio is the target (>= 0.6, PASS/FAIL); beside it the ratios to
+   zero-torque stepping of the arm in the scene (swinging, no contact), to bare stepping along the
+   run's own motion in its scene (its torques replayed open loop, :mod:`pipeline.sim.replay`), and the
+   ratio that the loop's pybullet calls alone (no controller) reach, the ceiling of any controller;
 3. with a 20 % nominal-model error, on a letter-like and an obstacle-like path: Cartesian RMSE, worst
    joint error as a fraction of the envelope, envelope violations, for pd, computed_torque,
    adaptive_nn (fixed lattice) and incremental_nn;
@@ -46,8 +49,9 @@ from pipeline.sim import (
     inverse,
     joint_plan,
 )
-from pipeline.sim.arm import GRAVITY
+from pipeline.sim.arm import GRAVITY, RigidBodyModel
 from pipeline.sim.execute import resample
+from pipeline.sim.kinematics import jacobian
 from pipeline.sim.reference import letter_like, obstacle_like
 from pipeline.sim.replay import replay
 from pipeline.sim.scenes import TARGETS
@@ -56,12 +60,20 @@ from pipeline.sim.world import commanded_plan, open_world
 TARGET_RATIO = 0.6  # loop RTF / bare-stepping RTF of the same arm, incremental_nn with ~300 centres
 
 
-def bare_rtf(with_plane: bool, steps: int = 5000, dt: float = 1e-3) -> float:
-    """Simulated seconds per wall second of ``stepSimulation`` alone for the arm (zero torque), with
-    ``with_plane`` the pen resting on the writing plane.
+PRESS = 1.0  # N: the held arm's pen pressed on the plane, about what writing presses
+
+
+def bare_rtf(with_plane: bool, steps: int = 5000, dt: float = 1e-3, hold: bool = False) -> float:
+    """Simulated seconds per wall second of bare stepping of the arm, with ``with_plane`` in the
+    writing scene; with ``hold`` held at rest there, its pen pressed ``PRESS`` on the plane.
 
     The arm is :class:`pipeline.sim.Arm`: the parallelogram's loop closed by its gear constraints, the
-    joints' dry friction in their motors, as ``execute`` steps it.
+    joints' dry friction in their motors, as ``execute`` steps it.  Without ``hold`` each step is one
+    ``stepSimulation`` at zero torque: gravity swings the arm away from its start with the pen on the
+    plane (the pen leaves it within ~50 ms) and between its joint limits, so nothing touches.  With
+    ``hold`` each step is one torque command (pybullet clears torques after every step) and one
+    ``stepSimulation``: the true model's ``G(q0)`` plus ``J(q0)^T (0, 0, -PRESS)`` keep the arm at
+    rest with the pen in contact, as it is while writing.
     """
     geom = ArmGeometry.from_urdf()
     client = p.connect(p.DIRECT)
@@ -70,14 +82,37 @@ def bare_rtf(with_plane: bool, steps: int = 5000, dt: float = 1e-3) -> float:
         p.setTimeStep(dt, physicsClientId=client)
         p.setPhysicsEngineParameter(numSolverIterations=10, physicsClientId=client)
         arm = Arm(client)
-        if with_plane:
-            WritingPlane().build(client, arm.body, arm.tip_link, geom.tip_radius, Placement())
+        scene = WritingPlane()
+        if with_plane or hold:
+            scene.build(client, arm.body, arm.tip_link, geom.tip_radius, Placement())
         q0 = inverse(Placement().to_world(np.array([0.02, 0.02, -5e-4])), geom)
+        body, joints, mode, unused = arm.body, tuple(arm.joints), p.TORQUE_CONTROL, (0.0,) * 3
+        command, step = p.setJointMotorControlArray, p.stepSimulation
+        tau = unused
+        if hold:
+            model = RigidBodyModel()  # the true arm's own URDF
+            try:
+                tau = tuple(
+                    (model.gravity(q0) + jacobian(q0, geom).T @ np.array([0.0, 0.0, -PRESS])).tolist()
+                )
+            finally:
+                model.close()
         arm.reset(q0, np.zeros(3))
         t0 = time.perf_counter()
-        for _ in range(steps):
-            p.stepSimulation(physicsClientId=client)
-        return steps * dt / (time.perf_counter() - t0)
+        if hold:
+            for _ in range(steps):
+                command(body, joints, mode, unused, unused, tau, unused, unused, client)
+                step(client)
+        else:
+            for _ in range(steps):
+                step(client)
+        wall = time.perf_counter() - t0
+        if hold:  # the reference is what it says: at rest, the pen pressing on the plane
+            moved = float(np.max(np.abs(arm.state()[0] - q0)))
+            fz = scene.tip_force()[2]
+            if not (moved < 1e-2 and 0.5 * PRESS < fz < 2.0 * PRESS):
+                raise RuntimeError(f"the held arm is not at rest on the plane: moved {moved} rad, F_z {fz} N")
+        return steps * dt / wall
     finally:
         p.disconnect(client)
 
@@ -94,6 +129,7 @@ def pybullet_calls_rtf(
     try:
         body, joints, mode = arm.body, tuple(arm.joints), p.TORQUE_CONTROL
         read, command, step = p.getJointStates, p.setJointMotorControlArray, p.stepSimulation
+        contacts, (pen, table, tip, _, _) = p.getContactPoints, scene.tip_contact_query()
         unused, in_band = (0.0,) * 3, scene.contact_mask(cp.x_cmd).tolist()
         torques = [tuple(r) for r in np.asarray(tau).tolist()]
         obstacle = scene.obstacle is not None
@@ -101,7 +137,7 @@ def pybullet_calls_rtf(
         for k, tk in enumerate(torques):
             (q0, v0, _, _), (q1, v1, _, _), (q2, v2, _, _) = read(body, joints, client)
             if in_band[k]:
-                scene.tip_force()
+                contacts(pen, table, tip, -1, client)  # the loop's kernel sums the force
             command(body, joints, mode, unused, unused, tk, unused, unused, client)
             step(client)
             if k % check_every == 0:
@@ -121,8 +157,9 @@ def loop_vs_bare(net: IncrementalRBF, gains: NNGains, repeats: int, model_error:
         "runs; ratio = the run's loop RTF / that bare RTF"
     )
     print(
-        f"   {'path':8s} | {'loop RTF':>18s} {'us/step':>7s} {'CPU RTF':>7s} | {'bare at rest':>12s} "
-        f"{'ratio':>16s} | {'same motion':>11s} {'ratio':>5s} | {'pybullet calls alone':>20s} {'ratio':>5s}"
+        f"   {'path':8s} | {'loop RTF':>18s} {'us/step':>7s} {'CPU RTF':>7s} | {'bare, held':>10s} "
+        f"{'ratio':>16s} | {'zero torque':>11s} {'ratio':>5s} | {'same motion':>11s} {'ratio':>5s} | "
+        f"{'pybullet calls alone':>20s} {'ratio':>5s}"
     )
     verdicts = []
     for name, (tc, xc), scene in (
@@ -131,25 +168,31 @@ def loop_vs_bare(net: IncrementalRBF, gains: NNGains, repeats: int, model_error:
     ):
         rows = []
         for _ in range(repeats):
-            rest = bare_rtf(True, steps=2000)  # the arm + pen on the plane of section 1
+            held = bare_rtf(True, steps=2000, hold=True)  # the arm held, pen on the plane, of section 1
+            free = bare_rtf(True, steps=2000)  # the same scene at zero torque: swinging, no contact
             ctrl = IncrementalNNController(gains=gains, network=net.copy())
             r = execute(tc, xc, scene(), ctrl, progress=False, model_error=model_error)
             motion = replay(tc, xc, scene(), r.tau).rtf
             calls = pybullet_calls_rtf(tc, xc, scene(), r.tau)
-            rows.append((r.rtf, r.cpu_rtf, rest, r.rtf / rest, motion, r.rtf / motion, calls, calls / rest))
+            rows.append(
+                (r.rtf, r.cpu_rtf, held, r.rtf / held, free, r.rtf / free, motion, r.rtf / motion, calls)
+            )
+            rows[-1] += (calls / held,)
         a = np.array(rows)
         m, lo, hi = np.median(a, axis=0), a.min(axis=0), a.max(axis=0)
         verdict = "PASS" if m[3] >= TARGET_RATIO else "FAIL"
         verdicts.append(f"{name} {m[3]:.2f} {verdict}")
         print(
             f"   {name:8s} | {m[0]:5.1f} [{lo[0]:4.1f}..{hi[0]:4.1f}] {1e3 / m[0]:7.1f} {m[1]:7.1f} | "
-            f"{m[2]:12.1f} {m[3]:4.2f} [{lo[3]:.2f}..{hi[3]:.2f}] | {m[4]:11.1f} {m[5]:5.2f} | "
-            f"{m[6]:20.1f} {m[7]:5.2f}"
+            f"{m[2]:10.1f} {m[3]:4.2f} [{lo[3]:.2f}..{hi[3]:.2f}] | {m[4]:11.1f} {m[5]:5.2f} | "
+            f"{m[6]:11.1f} {m[7]:5.2f} | {m[8]:20.1f} {m[9]:5.2f}"
         )
     print(
-        f"   same motion: the run's torques replayed open loop (command + step); pybullet calls alone: the "
-        f"loop's\n   calls with those torques and no controller, the ceiling of any controller\n"
-        f"   target: loop RTF >= {TARGET_RATIO} x bare stepping at rest: {', '.join(verdicts)}"
+        "   bare, held: the arm held at rest with its pen pressed on the plane (section 1); zero torque: "
+        "the arm\n   in the scene swinging, pen off the plane (stepSimulation alone); same motion: the "
+        "run's torques\n   replayed open loop (command + step); pybullet calls alone: the loop's calls "
+        "with those torques and no\n   controller, the ceiling of any controller (its ratio to bare, held)\n"
+        f"   target: loop RTF >= {TARGET_RATIO} x bare stepping, held on the plane: {', '.join(verdicts)}"
     )
 
 
@@ -195,8 +238,10 @@ def main() -> None:
 
     print(f"numba: {'yes' if HAVE_NUMBA else 'no (numpy fallback)'}")
     print("1. pybullet bare stepping at 1 kHz (RTF = simulated s / wall s)")
-    print(f"   arm alone                 {bare_rtf(False):7.1f}")
-    print(f"   arm + pen on the plane    {bare_rtf(True):7.1f}")
+    print(f"   zero torque, arm alone (swings between its joint limits)          {bare_rtf(False):7.1f}")
+    print(f"   zero torque, writing scene (the pen leaves the plane in ~50 ms)   {bare_rtf(True):7.1f}")
+    print(f"   held at rest, pen pressed {PRESS:.0f} N on the plane (+ a torque command)   ", end="")
+    print(f"{bare_rtf(True, hold=True):7.1f}")
 
     gains = NNGains()
     net = grown_network(300, gains, placement)

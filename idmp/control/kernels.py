@@ -32,6 +32,19 @@ class CompiledLaw(NamedTuple):
     arrays: tuple[np.ndarray, ...]
 
 
+def _pd_law_row(
+    q: np.ndarray, qd: np.ndarray, te: np.ndarray, row: np.ndarray, g: np.ndarray, tau: np.ndarray
+) -> None:
+    """:func:`_pd_law` of one step, ``row = D[k]``."""
+    n = q.shape[0]
+    for i in range(n):
+        tau[i] = g[i] * (row[i] - q[i]) + g[n + i] * (row[n + i] - qd[i]) + row[2 * n + i] - te[i]
+
+
+pd_law_row = maybe_njit(_pd_law_row, error_model="numpy")
+"""Compiled :func:`_pd_law_row` (a fused loop passes it views of its own packed tables)."""
+
+
 def _pd_law(
     k: int, q: np.ndarray, qd: np.ndarray, te: np.ndarray, D: np.ndarray, g: np.ndarray, tau: np.ndarray
 ) -> None:
@@ -39,43 +52,28 @@ def _pd_law(
 
     ``D`` rows are ``[q_d, q_d', G^]`` (T, 3n); ``g = [Kp (n), Kd (n)]``.
     """
-    n = q.shape[0]
-    row = D[k]
-    for i in range(n):
-        tau[i] = g[i] * (row[i] - q[i]) + g[n + i] * (row[n + i] - qd[i]) + row[2 * n + i] - te[i]
+    pd_law_row(q, qd, te, D[k], g, tau)
 
 
-def _nn_law(
-    k: int,
+def _nn_law_row(
     q: np.ndarray,
     qd: np.ndarray,
     te: np.ndarray,
-    P: np.ndarray,
-    SI: np.ndarray,
-    SN: np.ndarray,
-    SV: np.ndarray,
+    row: np.ndarray,
+    idx: np.ndarray,
+    s: np.ndarray,
+    m_act: int,
     U: np.ndarray,
     c: np.ndarray,
     p: np.ndarray,
     tau: np.ndarray,
 ) -> None:
-    """:func:`~idmp.control.controllers.nn_step` into ``tau``, without temporaries (same arguments,
-    plus ``SN[k]``, the number of active centres of step ``k``: the leading entries of ``SI[k]``).
-
-    The padding entries of a row all point at the scratch row ``N`` of ``U`` with feature ``0``; in
-    ``nn_step`` they add ``0 * U[N]`` to ``W^T S`` and write ``U[N] + 0 * delta * Gamma_s dt / c``
-    back, each time the same value.  One such term and one such write stand for all of them here
-    (adding ``+-0`` twice is adding it once; a non-finite ``delta`` poisons the scratch row as it does
-    there).  Three joints take a path with one pass over the active centres (three independent sums
-    in the same order each).
-    """
+    """:func:`_nn_law` of one step: ``row = P[k]``, ``idx = SI[k]``, ``s = SV[k]``, ``m_act = SN[k]``
+    (a fused loop passes views of its own packed tables)."""
     n = q.shape[0]
     nn2 = n * n
     o = 3 * n + 2 * nn2
     k_b, xi_max, varpi, gdt, k_s = p[3 * n], p[3 * n + 1], p[3 * n + 2], p[3 * n + 3], p[3 * n + 4]
-    row = P[k]
-    idx, s = SI[k], SV[k]
-    m_act = SN[k]
     last = m_act + 1 if m_act < idx.shape[0] else m_act  # the actives and one padding entry
     # (U^T S)_i, summed onto 0.0 in centre order like numba's sum(axis=0); parked in tau
     if n == 3:
@@ -132,6 +130,37 @@ def _nn_law(
             for m in range(last):
                 r = idx[m]
                 U[r, j] = U[r, j] + s[m] * d * scale
+
+
+nn_law_row = maybe_njit(_nn_law_row, error_model="numpy")
+"""Compiled :func:`_nn_law_row` (same source; plain Python without numba)."""
+
+
+def _nn_law(
+    k: int,
+    q: np.ndarray,
+    qd: np.ndarray,
+    te: np.ndarray,
+    P: np.ndarray,
+    SI: np.ndarray,
+    SN: np.ndarray,
+    SV: np.ndarray,
+    U: np.ndarray,
+    c: np.ndarray,
+    p: np.ndarray,
+    tau: np.ndarray,
+) -> None:
+    """:func:`~idmp.control.controllers.nn_step` into ``tau``, without temporaries (same arguments,
+    plus ``SN[k]``, the number of active centres of step ``k``: the leading entries of ``SI[k]``).
+
+    The padding entries of a row all point at the scratch row ``N`` of ``U`` with feature ``0``; in
+    ``nn_step`` they add ``0 * U[N]`` to ``W^T S`` and write ``U[N] + 0 * delta * Gamma_s dt / c``
+    back, each time the same value.  One such term and one such write stand for all of them here
+    (adding ``+-0`` twice is adding it once; a non-finite ``delta`` poisons the scratch row as it does
+    there).  Three joints take a path with one pass over the active centres (three independent sums
+    in the same order each).
+    """
+    nn_law_row(q, qd, te, P[k], SI[k], SV[k], SN[k], U, c, p, tau)
 
 
 pd_law = maybe_njit(_pd_law, error_model="numpy")

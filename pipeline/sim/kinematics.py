@@ -128,10 +128,13 @@ def jacobian(q: np.ndarray, g: ArmGeometry) -> np.ndarray:
     return J
 
 
-def _jt_f(q: np.ndarray, f: tuple[float, float, float], scale: float, lengths: np.ndarray) -> np.ndarray:
-    """``scale J(q)^T f`` in scalar maths (numba-compilable); ``lengths = (l1, l2, lp)``."""
+def _jt_f_into(
+    q: np.ndarray, fx: float, fy: float, fz: float, scale: float, lengths: np.ndarray, out: np.ndarray
+) -> None:
+    """``scale J(q)^T (fx, fy, fz)`` into ``out`` in scalar maths (numba-compilable, allocation-free);
+    ``lengths = (l1, l2, lp)``."""
     l1, l2, lp = lengths[0], lengths[1], lengths[2]
-    fx, fy, fz = f[0] * scale, f[1] * scale, f[2] * scale
+    fx, fy, fz = fx * scale, fy * scale, fz * scale
     q1, q2, q3 = q[0], q[1], q[2]
     phi = q2 + q3
     s2, c2, sp, cp = math.sin(q2), math.cos(q2), math.sin(phi), math.cos(phi)
@@ -141,8 +144,17 @@ def _jt_f(q: np.ndarray, f: tuple[float, float, float], scale: float, lengths: n
     dr2 = -l1 * s2 + dr3
     dz3 = l2 * cp + lp * sp
     fr = c1 * fx + s1 * fy
-    out = np.empty(3)
     out[0], out[1], out[2] = r * (c1 * fy - s1 * fx), dr2 * fr + r * fz, dr3 * fr + dz3 * fz
+
+
+jacobian_transpose_into = maybe_njit(_jt_f_into)
+"""Compiled :func:`_jt_f_into` for the fused control loop (same source)."""
+
+
+def _jt_f(q: np.ndarray, f: tuple[float, float, float], scale: float, lengths: np.ndarray) -> np.ndarray:
+    """``scale J(q)^T f`` in scalar maths (numba-compilable); ``lengths = (l1, l2, lp)``."""
+    out = np.empty(3)
+    jacobian_transpose_into(q, f[0], f[1], f[2], scale, lengths, out)
     return out
 
 

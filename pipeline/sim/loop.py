@@ -23,8 +23,16 @@ from idmp.control.controllers import Controller, Plan
 from idmp.control.kernels import CompiledLaw
 from pipeline.sim.arm import Arm
 from pipeline.sim.kinematics import ArmGeometry, jacobian_transpose_kernel
-from pipeline.sim.loop_kernel import COLUMNS, DIVERGED, fused_step, run_constants, run_table
-from pipeline.sim.scenes import WritingPlane
+from pipeline.sim.loop_kernel import (
+    COLUMNS,
+    DIVERGED,
+    fused_step,
+    pack_run,
+    run_constants,
+    run_table,
+    unpack_run,
+)
+from pipeline.sim.scenes import WritingPlane, contact_force
 
 
 def run_loop(
@@ -116,14 +124,16 @@ def _fused_loop(
     X = run_constants(
         scene.estimate_gain, geom, float(tau_max), float(max_error), check_every, stop_on_violation
     )
-    kernel = fused_step(law, R, X)  # compiled before the clock starts
-    args = (R, X, *law.arrays)
+    F, I, V, U = packed = pack_run(law, R, X)  # noqa: E741  (four arrays per call, not nine)
+    kernel = fused_step(law, packed)  # compiled before the clock starts
     body, joints, cid, torque_mode = arm.body, tuple(arm.joints), client, p.TORQUE_CONTROL
     # positional arguments skip pybullet's keyword parsing; up to physicsClientId they include target
     # positions, velocities and gains, which TORQUE_CONTROL checks for length and then ignores
     unused = (0.0,) * len(joints)
     read, command, step = p.getJointStates, p.setJointMotorControlArray, p.stepSimulation
-    tip_force, collisions_now, clearance_now = scene.tip_force, scene.collisions, scene.clearance
+    contacts = p.getContactPoints
+    pen, table, tip, _, _ = scene.tip_contact_query()
+    collisions_now, clearance_now = scene.collisions, scene.clearance
     in_band, times = contact.tolist(), plan.t.tolist()  # list indexing is cheaper than numpy's
     has_obstacle = scene.obstacle is not None
     clearance: list[tuple[float, float]] = []
@@ -133,10 +143,21 @@ def _fused_loop(
         for k in range(T):
             (q0, v0, _, _), (q1, v1, _, _), (q2, v2, _, _) = read(body, joints, cid)
             if in_band[k]:
-                fx, fy, fz = tip_force()  # from the last step: a one-sample-delayed force sensor
+                # from the last step (a one-sample-delayed force sensor); the kernel sums the force
+                points = contacts(pen, table, tip, -1, cid)
+                if len(points) == 1:  # the pen on the plane: one point
+                    ((_, _, _, _, _, _, _, (nx, ny, nz), _, fn, fa, (ax, ay, az), fb, (bx, by, bz)),) = points
+                else:  # none, or several: summed here, passed as a unit normal force, no friction
+                    (nx, ny, nz), fn = contact_force(points), 1.0
+                    fa = ax = ay = az = fb = bx = by = bz = 0.0
+                tau, status = kernel(
+                    k, q0, q1, q2, v0, v1, v2, fn, nx, ny, nz, fa, ax, ay, az, fb, bx, by, bz, F, I, V, U
+                )
             else:
-                fx = fy = fz = 0.0
-            tau, status = kernel(k, q0, q1, q2, v0, v1, v2, fx, fy, fz, *args)
+                tau, status = kernel(
+                    k, q0, q1, q2, v0, v1, v2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                    F, I, V, U,
+                )  # fmt: skip
             command(body, joints, torque_mode, unused, unused, tau, unused, unused, cid)
             step(cid)
             if status:  # only ever set on a check step
@@ -150,11 +171,12 @@ def _fused_loop(
                     bar.update(k - bar.n)
     finally:
         wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+        unpack_run(law, V)
     return {
         "n": n,
-        "q": np.ascontiguousarray(R[:n, COLUMNS["q"]]),
-        "tau": np.ascontiguousarray(R[:n, COLUMNS["tau"]]),
-        "force": np.ascontiguousarray(R[:, COLUMNS["force"]]),
+        "q": np.ascontiguousarray(F[:n, COLUMNS["q"]]),
+        "tau": np.ascontiguousarray(F[:n, COLUMNS["tau"]]),
+        "force": np.ascontiguousarray(F[:, COLUMNS["force"]]),
         "clearance": clearance,
         "collisions": collisions,
         "diverged": diverged,

@@ -35,6 +35,18 @@ def obstacle_top(n_blocks: int) -> float:
     return OBSTACLE.top(n_blocks)
 
 
+def contact_force(points: tuple) -> tuple[float, float, float]:
+    """Total force on body A of ``p.getContactPoints`` rows (world frame, N): per point the normal
+    force along ``contactNormalOnB`` (B to A) and the two friction forces along their directions."""
+    fx = fy = fz = 0.0  # scalar sums: this runs every step while writing
+    for c in points:
+        _, _, _, _, _, _, _, (nx, ny, nz), _, fn, fa, (ax, ay, az), fb, (bx, by, bz) = c
+        fx += fn * nx + fa * ax + fb * bx
+        fy += fn * ny + fa * ay + fb * by
+        fz += fn * nz + fa * az + fb * bz
+    return fx, fy, fz
+
+
 @dataclass
 class WritingPlane:
     """The table / writing plane.
@@ -105,17 +117,15 @@ class WritingPlane:
         """Samples at which the pen may touch the plane (force query needed)."""
         return np.asarray(x_task)[:, 2] <= self.contact_band
 
+    def tip_contact_query(self) -> tuple[int, int, int, int, int]:
+        """Positional arguments of ``p.getContactPoints`` for the pen tip on the table (after
+        :meth:`build`); :meth:`tip_force` sums what it returns."""
+        # positional client id: pybullet's keyword parsing costs more than the query's Python side
+        return self.arm, self.table, self.tip_link, -1, self.client
+
     def tip_force(self) -> tuple[float, float, float]:
         """Force of the plane on the pen tip (world frame, N), from the last step's contacts."""
-        fx = fy = fz = 0.0  # scalar sums: this runs every step while writing
-        # positional client id: pybullet's keyword parsing costs more than the query's Python side
-        for c in p.getContactPoints(self.arm, self.table, self.tip_link, -1, self.client):
-            # contactNormalOnB points from the table (B) to the pen (A); friction directions as given
-            _, _, _, _, _, _, _, (nx, ny, nz), _, fn, fa, (ax, ay, az), fb, (bx, by, bz) = c
-            fx += fn * nx + fa * ax + fb * bx
-            fy += fn * ny + fa * ay + fb * by
-            fz += fn * nz + fa * az + fb * bz
-        return fx, fy, fz
+        return contact_force(p.getContactPoints(*self.tip_contact_query()))
 
     @property
     def estimate_gain(self) -> float:
