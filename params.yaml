@@ -151,5 +151,5 @@ sim:
     press_depth: null
     contact_tol: 0.0001
     contact_band: 0.005
-  record_hz: 100.0
+  record_hz: 50.0
   first_window: 1.0

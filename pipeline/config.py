@@ -306,8 +306,9 @@ class SimConfig:
     placement: PlacementConfig = field(default_factory=PlacementConfig)
     anchor: Anchor = Anchor.origin
     contact: ContactConfig = field(default_factory=ContactConfig)
-    # Rate at which the runs are logged to the recording (Hz); the artifacts keep every step.
-    record_hz: float = 100.0
+    # Rate at which the runs are logged to the recording (Hz; 50 keeps accuracy's 310 runs at ~15 MB of
+    # the file, each sample of a series costing ~40 bytes); the artifacts keep every step.
+    record_hz: float = 50.0
     # Window of the learning-transient metric first_second_rmse_m (s).
     first_window: float = default(run_metrics, "window")
 

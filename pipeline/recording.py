@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import logging
 import os
-from collections.abc import Callable, Sequence
+import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -83,8 +84,7 @@ def shade(rgb: tuple[int, int, int], f: float) -> tuple[int, int, int]:
 
 def top_down(points: np.ndarray) -> rrb.archetypes.EyeControls3D:
     """A 3-D camera looking straight down ``-z`` at the centre of ``points`` (planar tasks), ``+y`` up."""
-    p = as3d(np.asarray(points, dtype=float).reshape(-1, np.asarray(points).shape[-1]))
-    lo, hi = p.min(axis=0), p.max(axis=0)
+    lo, hi = _extent(points)
     centre = (lo + hi) / 2
     extent = float(max(np.max(hi - lo), 1e-3))
     return rrb.archetypes.EyeControls3D(
@@ -113,6 +113,16 @@ def spatial3d(origin: str, name: str, paths: Sequence[np.ndarray]) -> rrb.Spatia
     return rrb.Spatial3DView(origin=origin, name=name, eye_controls=eye)
 
 
+def spatial3d_per_group(
+    root: str, name: str, groups: Mapping[str, Sequence[np.ndarray]]
+) -> rrb.Tabs | rrb.Spatial3DView:
+    """:func:`spatial3d` of ``root``; with several groups (sources, cases: ``root/<group>``), one sub-tab
+    per group, so that one is seen at a time rather than all tangled in one view."""
+    if len(groups) <= 1:
+        return spatial3d(root, name, [p for paths in groups.values() for p in paths])
+    return rrb.Tabs(*[spatial3d(f"{root}/{g}", g, paths) for g, paths in groups.items()], name=name)
+
+
 def as3d(x: np.ndarray) -> np.ndarray:
     """Positions as (T, 3): planar skills (LASA, letters) are drawn in the z = 0 plane."""
     x = np.asarray(x, dtype=float)
@@ -125,7 +135,10 @@ def as3d(x: np.ndarray) -> np.ndarray:
 
 #: The viewer's budget of points per drawn trajectory: longer ones are decimated evenly (the last point
 #: kept) for the recording only; the artifacts keep every sample.
-MAX_POINTS = 250
+MAX_POINTS = 200
+#: The budget of each of a sequence of whole paths (a rollout at every increment): a sweep of 30
+#: increments of 60 skills is 1,800 paths, so each gets fewer points than a single trajectory.
+MAX_POINTS_PER_STEP = 100
 
 
 def decimated(n: int, budget: int = MAX_POINTS) -> np.ndarray:
@@ -141,9 +154,10 @@ def log_trace(
     t: np.ndarray,
     x: np.ndarray,
     rgb: tuple[int, int, int] | None = None,
+    label: str | None = None,
 ) -> None:
     """A trajectory: the moving point over timeline ``time`` plus its whole path as a static strip, both
-    at most :data:`MAX_POINTS` samples."""
+    at most :data:`MAX_POINTS` samples; ``label`` is drawn beside the path (3-D views have no legend)."""
     t = np.asarray(t, dtype=float)
     p = as3d(x)
     keep = decimated(len(t))
@@ -155,7 +169,7 @@ def log_trace(
         indexes=[rr.TimeColumn("time", duration=t)],
         columns=rr.Points3D.columns(positions=p),
     )
-    log_path(rec, f"{entity}/path", p, rgb)
+    log_path(rec, f"{entity}/path", p, rgb, label)
 
 
 #: Pen frames drawn along a demonstration, and the length of their axes (m).
@@ -173,12 +187,64 @@ def log_pen_frames(rec: rr.RecordingStream, entity: str, x: np.ndarray, quaterni
 
 
 def log_path(
-    rec: rr.RecordingStream, entity: str, x: np.ndarray, rgb: tuple[int, int, int] | None = None
+    rec: rr.RecordingStream,
+    entity: str,
+    x: np.ndarray,
+    rgb: tuple[int, int, int] | None = None,
+    label: str | None = None,
+    *,
+    radius: float | None = None,
+    show_label: bool | None = None,
 ) -> None:
-    """A trajectory as a static strip only (targets, references), at most :data:`MAX_POINTS` samples."""
+    """A trajectory as a static strip only (targets, references), at most :data:`MAX_POINTS` samples,
+    ``label`` drawn beside it (``show_label=False``: on hover only), ``radius`` its line's (m)."""
     p = as3d(x)
     p = p[decimated(len(p))]
-    rec.log(entity, rr.LineStrips3D([p], colors=None if rgb is None else [rgb]), static=True)
+    strip = rr.LineStrips3D(
+        [p],
+        colors=None if rgb is None else [rgb],
+        labels=None if label is None else [label],
+        radii=None if radius is None else [radius],
+        show_labels=show_label,
+    )
+    rec.log(entity, strip, static=True)
+
+
+def _extent(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The lower and upper corner of ``points`` drawn in 3-D."""
+    p = as3d(np.asarray(points, dtype=float).reshape(-1, np.asarray(points).shape[-1]))
+    return p.min(axis=0), p.max(axis=0)
+
+
+def log_task_frame(rec: rr.RecordingStream, entity: str, points: np.ndarray) -> None:
+    """The task frame's axes (x red, y green, z blue) at its origin, a fifth of ``points``' extent long,
+    static: a 3-D view of the trajectories shows where and how they lie in the task frame."""
+    lo, hi = _extent(points)
+    length = 0.2 * float(max(np.max(hi - lo), 1e-3))
+    rec.log(entity, rr.TransformAxes3D(axis_length=length), static=True)
+
+
+#: The writing plane's colour: translucent, so the paths on it stay visible from below and above.
+PLANE_RGBA = (150, 170, 200, 60)
+
+
+def log_writing_plane(rec: rr.RecordingStream, entity: str, points: np.ndarray, margin: float = 0.15) -> None:
+    """The writing plane ``z = 0`` under ``points`` (a flat box ``margin`` of their extent wider), static."""
+    lo, hi = _extent(points)
+    pad = margin * float(max(np.max(hi[:2] - lo[:2]), 1e-3))
+    centre = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0]
+    half = [(hi[0] - lo[0]) / 2 + pad, (hi[1] - lo[1]) / 2 + pad, 0.0]
+    rec.log(
+        entity,
+        rr.Boxes3D(
+            centers=[centre],
+            half_sizes=[half],
+            colors=[PLANE_RGBA],
+            labels=["writing plane"],
+            fill_mode=rr.components.FillMode.Solid,
+        ),
+        static=True,
+    )
 
 
 def _indexes(timeline: str, index: np.ndarray, also_time: bool) -> list[rr.TimeColumn]:
@@ -217,8 +283,8 @@ def log_strips_over(
     also_time: bool = False,
 ) -> None:
     """One whole path per step of a sequence timeline (the rollout at every increment m), each at most
-    :data:`MAX_POINTS` samples."""
-    strips = [as3d(path)[decimated(len(path))] for path in paths]
+    :data:`MAX_POINTS_PER_STEP` samples."""
+    strips = [as3d(path)[decimated(len(path), MAX_POINTS_PER_STEP)] for path in paths]
     rec.send_columns(
         entity,
         indexes=_indexes(timeline, index, also_time),
@@ -251,6 +317,7 @@ def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part], nam
     ``name`` is the recording's name in the viewer's list (the experiment and variant), so that
     recordings opened together are told apart by what they ran, not by their start time.
     """
+    started = time.perf_counter()
     rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
     target = run_dir / RECORDING
     # Every tab's content is on `time` (increment-based content is logged there too): open on it.
@@ -266,7 +333,13 @@ def write_recording(run_dir: Path, recording_id: str, parts: Sequence[Part], nam
             part.record(rec)
         rec.flush()
         rec.disconnect()  # finalises the file (footer and manifest)
-    log.info("recording: %s (%s)", target, ", ".join(p.root for p in parts) or "empty")
+    log.info(
+        "recording: %s (%s): %.1f MB in %.2f s",
+        target,
+        ", ".join(p.root for p in parts) or "empty",
+        target.stat().st_size / 1e6,
+        time.perf_counter() - started,
+    )
     return target
 
 
@@ -274,6 +347,7 @@ __all__ = [
     "APP_ID",
     "COLOURS",
     "MAX_POINTS",
+    "MAX_POINTS_PER_STEP",
     "decimated",
     "OPENING_TIMELINE",
     "REFERENCE",
@@ -281,6 +355,7 @@ __all__ = [
     "is_planar",
     "shade",
     "spatial3d",
+    "spatial3d_per_group",
     "top_down",
     "RECORDING",
     "Part",
@@ -289,6 +364,9 @@ __all__ = [
     "log_series",
     "log_strips_over",
     "log_pen_frames",
+    "log_task_frame",
+    "log_writing_plane",
+    "PLANE_RGBA",
     "log_trace",
     "write_recording",
 ]

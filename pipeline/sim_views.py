@@ -16,9 +16,18 @@ from omegaconf import DictConfig
 
 from pipeline.contracts import runs
 from pipeline.obstacle_geometry import OBSTACLE
-from pipeline.recording import REFERENCE, colour, log_path, shade, top_down
+from pipeline.recording import (
+    REFERENCE,
+    colour,
+    log_path,
+    log_series,
+    log_task_frame,
+    log_writing_plane,
+    shade,
+    top_down,
+)
 
-__all__ = ["SERIES_UNITS", "joint_entity", "log_obstacle", "record", "views"]
+__all__ = ["ENVELOPE_RGB", "SERIES_UNITS", "record_every", "joint_entity", "log_obstacle", "record", "views"]
 
 
 #: The time-series views of a case: entity name under ``/sim/<case>`` -> view title (one unit each).
@@ -29,27 +38,17 @@ SERIES_UNITS = {
 }
 
 
+#: The colour of the envelope's bounds beside the controllers' errors.
+ENVELOPE_RGB = (120, 120, 120)
+
+
+def record_every(sim: DictConfig) -> int:
+    """The recording draws every this-many-th step of a run: ``1 / (dt record_hz)``."""
+    return max(1, int(round(1.0 / (float(sim.dt) * float(sim.record_hz)))))
+
+
 def joint_entity(j: int) -> str:
     return f"joint{j}_error_rad"
-
-
-def _series(
-    rec: rr.RecordingStream,
-    entity: str,
-    t: np.ndarray,
-    values: np.ndarray,
-    names: list[str],
-    colours: list[tuple[int, int, int]],
-) -> None:
-    """One entity, one unit: ``values`` (T,) or (T, k) over ``time``, each column named and coloured."""
-    v = np.asarray(values, dtype=float)
-    v = v[:, None] if v.ndim == 1 else v
-    rec.log(entity, rr.SeriesLines(colors=colours, names=names), static=True)
-    rec.send_columns(
-        entity,
-        indexes=[rr.TimeColumn("time", duration=t)],
-        columns=rr.Scalars.columns(scalars=v.reshape(-1)).partition([v.shape[1]] * len(v)),
-    )
 
 
 def log_obstacle(rec: rr.RecordingStream, entity: str, n_blocks: int) -> None:
@@ -68,53 +67,108 @@ def log_obstacle(rec: rr.RecordingStream, entity: str, n_blocks: int) -> None:
     )
 
 
+def _same_bounds(a: dict, b: dict) -> bool:
+    """Whether run ``a``'s envelope is run ``b``'s over ``a``'s length (a stopped run is shorter)."""
+    n = len(a["t"])
+    return n <= len(b["t"]) and all(np.array_equal(a[k], b[k][:n]) for k in ("lower", "upper"))
+
+
+def _series(
+    rec: rr.RecordingStream,
+    entity: str,
+    t: np.ndarray,
+    columns: list[tuple[str, tuple[int, int, int], np.ndarray]],
+) -> None:
+    """One entity of one unit over ``time``: ``(name, colour, values)`` columns, each NaN-padded to
+    ``t``'s length (a run stopped early: the viewer breaks its line there)."""
+    values = np.full((len(t), len(columns)), np.nan)
+    for i, (_, _, v) in enumerate(columns):
+        values[: len(v), i] = v
+    rec.log(
+        entity,
+        rr.SeriesLines(colors=[c for _, c, _ in columns], names=[n for n, _, _ in columns]),
+        static=True,
+    )
+    rec.send_columns(
+        entity,
+        indexes=[rr.TimeColumn("time", duration=t)],
+        columns=rr.Scalars.columns(scalars=values.reshape(-1)).partition([len(columns)] * len(t)),
+    )
+
+
+def _networks(entries: list[runs.RunEntry]) -> dict[str, list[int]]:
+    """Each controller with a network: its size (centres) after each of its runs, in execution order."""
+    sizes: dict[str, list[int]] = {}
+    for e in entries:
+        sizes.setdefault(e.controller, []).append(int(e.centres))
+    return {c: n for c, n in sizes.items() if any(n)}
+
+
+def _log_networks(rec: rr.RecordingStream, entries: list[runs.RunEntry], stage_root: str) -> None:
+    """``<stage_root>/network/<controller>``: the network's centres after each executed trajectory, on
+    timeline ``skill`` (the run's place in the execution order; also on ``time``, run k at k s).  The
+    centres are added before each plan, where it leaves the covered region, so a run's size is constant
+    while it runs: the size grows from skill to skill, and that is what is drawn."""
+    for c, sizes in _networks(entries).items():
+        entity = f"{stage_root}/network/{c}"
+        rec.log(entity, rr.SeriesLines(colors=[colour(c)], names=[f"{c} centres"]), static=True)
+        log_series(rec, entity, "skill", np.arange(len(sizes)), np.asarray(sizes, float), also_time=True)
+
+
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig, stage_root: str) -> None:
-    """Per executed trajectory ``<stage_root>/<case>/``: ``plan`` and ``executed/<controller>`` (3-D strips),
-    ``obstacle`` (boxes, obstacle scenes), and one entity per quantity and controller, each one unit:
-    ``joint<i>_error_rad/<controller>`` (error, lower and upper envelope bound),
-    ``tracking_error_mm/<controller>`` (|x_exec - x_cmd|), ``torque_Nm/<controller>`` (every joint),
-    ``contact_force_N/<controller>`` (magnitude), on timeline ``time``, every ``1 / (dt record_hz)``-th
-    sample (~100 Hz; the full-rate data stays in the run's arrays).  Colours by controller
-    (:func:`pipeline.recording.colour`)."""
-    every = max(1, int(round(1.0 / (float(cfg.sim.dt) * float(cfg.sim.record_hz)))))
-    planned: set[str] = set()
-    for entry in runs.load_summary(stage_dir)[1]:
-        d = runs.load_run(stage_dir / entry.file)
-        root = f"{stage_root}/{entry.case}"
-        if entry.case not in planned:
-            planned.add(entry.case)
-            log_path(rec, f"{root}/plan", d["x_plan"][::every], REFERENCE)
-            if entry.n_blocks:
-                log_obstacle(rec, f"{root}/obstacle", int(entry.n_blocks))
-        if len(d["t"]) == 0:
+    """``<stage_root>/network/<controller>``: the network's size after each run (:func:`_log_networks`);
+    per executed trajectory ``<stage_root>/<case>/``: ``plan`` and ``executed/<controller>`` (3-D strips),
+    ``obstacle`` (boxes) or ``writing_plane`` (a flat box under the plan), ``task_frame`` (its axes), and
+    one entity per quantity, each one unit, with one named series per controller (coloured by
+    :func:`pipeline.recording.colour`): ``joint<i>_error_rad`` (each controller's error, and the
+    envelope's lower and upper bound: they depend on the plan's time only, so they are drawn once, or
+    per controller where one's differs), ``tracking_error_mm`` (|x_exec - x_cmd|), ``torque_Nm`` (every
+    joint), ``contact_force_N`` (magnitude), on timeline ``time``, every ``1 / (dt record_hz)``-th
+    sample (the full-rate data stays in the run's arrays; a run stopped early ends in NaN).  One entity
+    per quantity rather than per controller: each entity and each row costs the file ~1.4 kB and
+    ~40 bytes, which for accuracy's 310 runs is the difference between ~8 and ~23 MB."""
+    every = record_every(cfg.sim)
+    entries = runs.load_summary(stage_dir)[1]
+    _log_networks(rec, entries, stage_root)
+    for case in dict.fromkeys(e.case for e in entries):
+        root = f"{stage_root}/{case}"
+        of_case = [e for e in entries if e.case == case]
+        loaded = [(e, runs.load_view(stage_dir / e.file, every)) for e in of_case]
+        plan = loaded[0][1]["x_plan"]
+        log_path(rec, f"{root}/plan", plan, REFERENCE)
+        log_task_frame(rec, f"{root}/task_frame", plan)
+        if of_case[0].n_blocks:
+            log_obstacle(rec, f"{root}/obstacle", int(of_case[0].n_blocks))
+        else:
+            log_writing_plane(rec, f"{root}/writing_plane", plan)
+        ran = [(e.controller, d) for e, d in loaded if len(d["t"])]
+        if not ran:
             continue
-        c, rgb = entry.controller, colour(entry.controller)
-        t = d["t"][::every] - d["t"][0]
-        log_path(rec, f"{root}/executed/{c}", d["x_exec"][::every], rgb)
-        for j in range(d["e"].shape[1]):
-            values = np.column_stack([d[k][::every, j] for k in ("e", "lower", "upper")])
-            names = [f"{c} error", f"{c} lower bound", f"{c} upper bound"]
-            _series(
-                rec,
-                f"{root}/{joint_entity(j)}/{c}",
-                t,
-                values,
-                names,
-                [rgb, shade(rgb, 0.55), shade(rgb, 0.55)],
-            )
-        err_mm = np.linalg.norm(d["x_exec"][::every] - d["x_cmd"][::every], axis=1) * 1e3
-        _series(rec, f"{root}/tracking_error_mm/{c}", t, err_mm, [c], [rgb])
-        n = d["tau"].shape[1]
-        _series(
-            rec,
-            f"{root}/torque_Nm/{c}",
-            t,
-            d["tau"][::every],
-            [f"{c} joint{j}" for j in range(n)],
-            [shade(rgb, 0.6 * j / max(n - 1, 1)) for j in range(n)],
-        )
-        force = np.linalg.norm(d["contact_force"][::every], axis=1)
-        _series(rec, f"{root}/contact_force_N/{c}", t, force, [c], [rgb])
+        longest = max((d for _, d in ran), key=lambda d: len(d["t"]))
+        t = longest["t"] - longest["t"][0]
+        for c, d in ran:
+            log_path(rec, f"{root}/executed/{c}", d["x_exec"], colour(c))
+        envelopes = [("envelope", longest)] + [
+            (f"{c} envelope", d) for c, d in ran if not _same_bounds(d, longest)
+        ]
+        for j in range(longest["e"].shape[1]):
+            errors = [(f"{c} error", colour(c), d["e"][:, j]) for c, d in ran]
+            bounds = [
+                (f"{label} {side} bound", ENVELOPE_RGB, d[side][:, j])
+                for label, d in envelopes
+                for side in ("lower", "upper")
+            ]
+            _series(rec, f"{root}/{joint_entity(j)}", t, errors + bounds)
+        tracking = [(c, colour(c), np.linalg.norm(d["x_exec"] - d["x_cmd"], axis=1) * 1e3) for c, d in ran]
+        _series(rec, f"{root}/tracking_error_mm", t, tracking)
+        torques = [
+            (f"{c} joint{j}", shade(colour(c), 0.6 * j / max(d["tau"].shape[1] - 1, 1)), d["tau"][:, j])
+            for c, d in ran
+            for j in range(d["tau"].shape[1])
+        ]
+        _series(rec, f"{root}/torque_Nm", t, torques)
+        forces = [(c, colour(c), np.linalg.norm(d["contact_force"], axis=1)) for c, d in ran]
+        _series(rec, f"{root}/contact_force_N", t, forces)
 
 
 def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | rrb.View:
@@ -123,14 +177,17 @@ def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | 
     entries = runs.load_summary(stage_dir)[1]
     cases = list(dict.fromkeys(e.case for e in entries))
     with_samples = [e for e in entries if e.samples]
-    n_joints = runs.load_run(stage_dir / with_samples[0].file)["e"].shape[1] if with_samples else 0
+    every = record_every(cfg.sim)
+    n_joints = runs.load_view(stage_dir / with_samples[0].file, every)["e"].shape[1] if with_samples else 0
     obstacle = {e.case for e in entries if e.n_blocks}
     tabs = []
     for case in cases:
         root = f"{stage_root}/{case}"
         eye = None
         if case not in obstacle:  # plane runs: the writing plane seen from above
-            plan = runs.load_run(stage_dir / next(e.file for e in entries if e.case == case))["x_plan"]
+            plan = runs.load_view(stage_dir / next(e.file for e in entries if e.case == case), every)[
+                "x_plan"
+            ]
             eye = top_down(plan[:, :2]) if len(plan) else None
         series = [
             rrb.TimeSeriesView(origin=f"{root}/{joint_entity(j)}", name=f"joint {j} error vs envelope (rad)")
@@ -143,4 +200,7 @@ def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | 
                 name=case,
             )
         )
+    if _networks(entries):
+        title = "network size (centres) after each executed trajectory (on time: run k at k s)"
+        tabs.insert(0, rrb.TimeSeriesView(origin=f"{stage_root}/network", name=title))
     return rrb.Tabs(*tabs, name="sim") if tabs else rrb.Spatial3DView(origin=stage_root, name="sim")

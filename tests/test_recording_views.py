@@ -92,26 +92,35 @@ def test_no_sim_view_mixes_units(recording: Path) -> None:
     series = {e for e, c in chunks.items() if e.startswith("/sim/") and _has(c, "Scalars:scalars")}
     assert series
     views = [(name, origin) for cls, name, origin in _views(_blueprint(recording)) if cls == "TimeSeries"]
+    controllers = {c.value for c in runs.Controller}
     shown: set[str] = set()
-    for name, origin in (v for v in views if v[1].startswith("/sim/")):
+    network = [(name, origin) for name, origin in views if origin == "/sim/network"]
+    if network:  # the network's size per executed trajectory: centres, one series per controller
+        ((name, origin),) = network
+        under = {e for e in series if e.startswith(origin + "/")}
+        assert "(centres)" in name and under and {e.rsplit("/", 1)[1] for e in under} <= controllers
+        shown |= under
+    for name, origin in (v for v in views if v[1].startswith("/sim/") and v[1] != "/sim/network"):
         quantity = origin.rsplit("/", 1)[1]
         (unit,) = [u for s, u in UNITS.items() if quantity.endswith(s) and not quantity.endswith("_" + s)]
         assert unit in name, (name, origin)
-        under = {e for e in series if e.startswith(origin + "/")}
-        assert under, origin
-        # one kind of series: every entity below is <quantity>/<controller>, named by its controller
-        for e in under:
-            controller = e[len(origin) + 1 :]
-            assert "/" not in controller and controller in {c.value for c in runs.Controller}, e
-            (lines,) = [b["SeriesLines:names"][-1] for s, _, b in chunks[e] if s and "SeriesLines:names" in b]
-            assert all(str(n).startswith(controller) for n in lines), (e, lines)
+        under = {e for e in series if e == origin or e.startswith(origin + "/")}
+        assert under == {origin}, origin  # one entity: the quantity, one series per controller
+        (names,) = [
+            b["SeriesLines:names"][-1] for s, _, b in chunks[origin] if s and "SeriesLines:names" in b
+        ]
+        (rows,) = [b["Scalars:scalars"] for s, _, b in chunks[origin] if not s]
+        assert all(len(row) == len(names) for row in rows), origin
+        owners = {str(n).split(" ")[0] for n in names}
+        assert owners <= controllers | {"envelope"} and owners & controllers, (origin, names)
+        assert ("envelope" in owners) == quantity.startswith("joint"), (origin, names)
         shown |= under
     assert shown == series, "every sim series is in a view of its unit"
 
 
 @pytest.mark.slow
 def test_score_bars_carry_method_and_case(recording: Path, finished_run: Path) -> None:
-    from pipeline.stages.score import CHARTED
+    from pipeline.contracts.scores import CHARTED
 
     rows = scores.read(finished_run / "score" / scores.SCORES)
     value = {(r.metric, r.case, r.method): r.value for r in rows}
@@ -188,9 +197,9 @@ def test_obstacle_boxes_and_tracking_error(tmp_path: Path) -> None:
     assert len(box["Boxes3D:centers"][-1]) == len(boxes) == 3  # two cubes and the lip
     assert np.allclose(box["Boxes3D:centers"][-1], [b.center for b in boxes])
     assert np.allclose(box["Boxes3D:half_sizes"][-1], [b.half_extents for b in boxes])
-    # tracking error in mm, decimated to record_hz: 500 samples at 1 kHz -> 50
-    (err,) = [b for s, _, b in chunks["/sim/blocks_2_t4/tracking_error_mm/pd"] if not s]
-    assert len(err["Scalars:scalars"]) == 50
+    # tracking error in mm, decimated to record_hz: 500 samples at 1 kHz -> 50, one series per controller
+    (err,) = [b for s, _, b in chunks["/sim/blocks_2_t4/tracking_error_mm"] if not s]
+    assert len(err["Scalars:scalars"]) == 50 and all(len(row) == 2 for row in err["Scalars:scalars"])
     assert np.allclose(np.ravel(err["Scalars:scalars"]), np.sqrt(3) * 1.0)
     # the obstacle run is a 3-D scene: not forced to a top view
     assert not any(k.endswith("/EyeControls3D") for k in _blueprint(path))
@@ -235,19 +244,29 @@ def test_decimated_keeps_ends_within_budget() -> None:
 
 @pytest.mark.slow
 def test_sim_quantities_are_downsampled_to_record_hz(finished_run: Path) -> None:
-    """The recording half of test_simulate_stage's stage=all check, on the per-quantity entities."""
-    T = len(runs.load_run(finished_run / "simulate" / "Angle__incremental_nn.npz")["t"])
+    """The recording half of test_simulate_stage's stage=all check, on the per-quantity entities: the
+    recording's copy of each run (saved beside it at sim.record_hz, 50 Hz) is the full-rate run every
+    20th step, and that is what is drawn."""
+    run = runs.load_run(finished_run / "simulate" / "Angle__incremental_nn.npz")
+    view = runs.load_view(finished_run / "simulate" / "Angle__incremental_nn.npz", 20)
+    for k in runs.VIEW_ARRAYS:
+        np.testing.assert_array_equal(view[k], run[k][::20])
+    assert not any(k.startswith("view_") for k in run)  # load_run gives the run's own arrays
+    T = len(run["t"])
     chunks = _chunks(finished_run / "recording.rrd")
     case = "/sim/Angle"
     assert f"{case}/plan" in chunks and f"{case}/executed/incremental_nn" in chunks
+    assert f"{case}/writing_plane" in chunks and f"{case}/task_frame" in chunks
     for q in ("joint0_error_rad", "joint2_error_rad", "tracking_error_mm", "torque_Nm", "contact_force_N"):
-        entity = f"{case}/{q}/incremental_nn"
-        temporal = [(tl, b) for static, tl, b in chunks[entity] if not static]
+        temporal = [(tl, b) for static, tl, b in chunks[f"{case}/{q}"] if not static]
         rows = sum(len(b["Scalars:scalars"]) for _, b in temporal)
-        assert abs(rows - T / 10) <= 1, entity  # downsampled 1 kHz -> 100 Hz
-        assert {n for tl, _ in temporal for n in tl} == {"time"}, entity
-    (e,) = [b for s, _, b in chunks[f"{case}/joint0_error_rad/incremental_nn"] if not s]
-    assert all(len(row) == 3 for row in e["Scalars:scalars"])  # error, lower, upper
+        assert abs(rows - T / 20) <= 1, q  # downsampled 1 kHz -> 50 Hz
+        assert {n for tl, _ in temporal for n in tl} == {"time"}, q
+    (names,) = [b["SeriesLines:names"][-1] for s, _, b in chunks[f"{case}/joint0_error_rad"] if s]
+    assert "incremental_nn error" in names and names[-2:] == ["envelope lower bound", "envelope upper bound"]
+    (e,) = [b for s, _, b in chunks[f"{case}/joint0_error_rad"] if not s]
+    column = names.index("incremental_nn error")
+    np.testing.assert_allclose([row[column] for row in e["Scalars:scalars"]], run["e"][::20, 0])
 
 
 def test_the_pens_orientation_is_drawn_as_its_frame(tmp_path: Path) -> None:
@@ -272,3 +291,30 @@ def test_the_pens_orientation_is_drawn_as_its_frame(tmp_path: Path) -> None:
     vectors = np.asarray(batch["Arrows3D:vectors"][0])
     assert vectors.shape == (3 * len(decimated(len(demos[0].t), PEN_FRAMES)), 3)
     np.testing.assert_allclose(np.linalg.norm(vectors, axis=1), PEN_AXIS, rtol=1e-6)
+
+
+def test_score_charts_of_many_cases_draw_each_methods_mean() -> None:
+    """Beyond CHART_CASES cases a chart holds one bar per method: its mean over the cases it has, the
+    entity naming metric, the number of cases and the method; up to it, one bar per (case, method)."""
+    from pipeline.stages.score import CHART_CASES, _bars
+
+    rng = np.random.default_rng(3)
+    cases = [f"shape{i}" for i in range(CHART_CASES + 1)]
+    value = {(c, m, "mse_mm2"): float(rng.uniform()) for c in cases for m in ("dmp", "idmp")}
+    del value[cases[0], "idmp", "mse_mm2"]
+    bars = _bars(cases, ["dmp", "idmp"], value, "mse_mm2")
+    assert [(e, m) for e, _, _, m in bars] == [
+        (f"/score/charts/mse_mm2/mean_of_{CHART_CASES + 1}_cases/dmp", "dmp"),
+        (f"/score/charts/mse_mm2/mean_of_{CHART_CASES}_cases/idmp", "idmp"),
+    ]
+    for _, _, v, m in bars:
+        assert v == pytest.approx(np.mean([x for (c, me, _), x in value.items() if me == m]))
+    few = _bars(cases[:3], ["dmp", "idmp"], value, "mse_mm2")
+    assert [e.split("/")[4:] for e, _, _, _ in few] == [
+        ["shape0", "dmp"],
+        ["shape1", "dmp"],
+        ["shape1", "idmp"],
+        ["shape2", "dmp"],
+        ["shape2", "idmp"],
+    ]
+    assert [x for _, x, _, _ in few] == [0.0, 2.0, 3.0, 5.0, 6.0]  # a gap between cases

@@ -72,14 +72,14 @@ def test_stage_all_writes_the_runs_and_records_them(finished_run: Path) -> None:
     case = "/sim/Angle"
     assert f"{case}/plan" in rows and f"{case}/executed/incremental_nn" in rows
     for entity in (
-        f"{case}/joint0_error_rad/incremental_nn",
-        f"{case}/joint2_error_rad/incremental_nn",
-        f"{case}/tracking_error_mm/incremental_nn",
-        f"{case}/torque_Nm/incremental_nn",
-        f"{case}/contact_force_N/incremental_nn",
+        f"{case}/joint0_error_rad",
+        f"{case}/joint2_error_rad",
+        f"{case}/tracking_error_mm",
+        f"{case}/torque_Nm",
+        f"{case}/contact_force_N",
     ):
-        assert abs(rows[entity] - 1 - T / 10) <= 1, entity  # downsampled 1 kHz -> 100 Hz (+ static names)
-    entity = f"{case}/joint0_error_rad/incremental_nn"
+        assert abs(rows[entity] - 1 - T / 20) <= 1, entity  # downsampled 1 kHz -> 50 Hz (+ static names)
+    entity = f"{case}/joint0_error_rad"
     timelines = {n for c in chunks if c.entity_path == entity for n in c.timeline_names}
     assert timelines == {"time"}
 

@@ -109,3 +109,11 @@ def load(stage_dir: Path) -> list[Rollout]:
         rollout.method = Method(rollout.method)
         out.append(rollout)
     return out
+
+
+def targets_by_case(rollouts: Sequence[Rollout]) -> dict[str, list[np.ndarray]]:
+    """Each case's targets, the cases in the order they first appear (what its 3-D view frames)."""
+    out: dict[str, list[np.ndarray]] = {}
+    for r in rollouts:
+        out.setdefault(r.case, []).append(r.target)
+    return out

@@ -1,7 +1,9 @@
 """Artifacts of ``simulate``: every planned skill executed on the simulated arm by every controller.
 
 ``<case>__<controller>.npz``
-    the arrays of one run (:data:`RUN_ARRAYS`, every 1 kHz step) and its :data:`FLAGS`;
+    the arrays of one run (:data:`RUN_ARRAYS`, every 1 kHz step) and its :data:`FLAGS`; and the
+    recording's copy of :data:`VIEW_ARRAYS`, every ``every``-th step (``view_<name>``, read by
+    :func:`load_view` without decompressing the full-rate arrays);
 ``summary.json``
     ``{"methods": [...], "runs": [...]}``, one :class:`RunEntry` per run, in execution order
     (deterministic), and ``"warnings": [...]`` when the stage had any (e.g. ``sim.cases`` matching
@@ -115,6 +117,26 @@ def target_case(skill: str, k: int) -> str:
     return f"{skill}_t{k}"
 
 
+#: The arrays the recording draws, at its lower rate (``sim.record_hz``).
+VIEW_ARRAYS = ("t", "x_plan", "x_cmd", "x_exec", "e", "lower", "upper", "tau", "contact_force")
+_VIEW = "view_"
+
+
+def view_arrays(arrays: Mapping[str, np.ndarray], every: int) -> dict[str, np.ndarray]:
+    """The recording's copy of a run's arrays: :data:`VIEW_ARRAYS` every ``every``-th step, to be saved
+    beside them (``save_run(path, {**arrays, **view_arrays(arrays, every)}, flags)``)."""
+    view = {_VIEW + k: np.asarray(arrays[k])[::every] for k in VIEW_ARRAYS}
+    return {**view, _VIEW + "every": np.array(every)}
+
+
+def load_view(path: Path, every: int) -> dict[str, np.ndarray]:
+    """:data:`VIEW_ARRAYS` of a run every ``every``-th step: the saved copy where the run has one made
+    at that rate (a small read: the full-rate arrays are most of the file), else decimated from them."""
+    with np.load(path, allow_pickle=False) as npz:
+        saved = _VIEW + "every" in npz.files and int(npz[_VIEW + "every"]) == every
+        return {k: npz[_VIEW + k] if saved else npz[k][::every] for k in VIEW_ARRAYS}
+
+
 def run_file(case: str, controller: str) -> str:
     return f"{case}__{controller}.npz"
 
@@ -130,7 +152,7 @@ def save_run(path: Path, arrays: Mapping[str, np.ndarray], flags: Mapping[str, i
 def load_run(path: Path) -> dict[str, Any]:
     """A run's arrays, with ``flags`` unpacked into named entries."""
     with np.load(path, allow_pickle=False) as npz:
-        out = {k: npz[k] for k in npz.files}
+        out = {k: npz[k] for k in npz.files if not k.startswith(_VIEW)}
     out.update({str(n): int(v) for n, v in zip(out["flag_names"], out["flags"])})
     return out
 

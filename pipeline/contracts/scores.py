@@ -24,6 +24,8 @@ SCORES = "scores.csv"
 METRICS = "metrics.json"
 TIMINGS = "timings.json"
 COLUMNS = ("experiment", "case", "method", "metric", "value")
+#: The trajectory metrics the recordings draw as bar charts (a run's score tab, a sweep's compare.rrd).
+CHARTED = ("mse_mm2", "max_dev_mm", "dtw_mm")
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+import numpy as np
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
@@ -25,7 +26,7 @@ from pipeline.contracts.plan import Kind, Plan, Task, demo_id
 from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
 from pipeline.progress import progress
-from pipeline.recording import log_trace, spatial3d
+from pipeline.recording import log_trace, spatial3d_per_group
 
 log = logging.getLogger(__name__)
 
@@ -147,13 +148,17 @@ def run(ctx: StageContext) -> list[Path]:
 def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     """``/align/<source>/<index>``: the aligned trajectory over timeline ``time``."""
     for key, demo in plan_contract.load_aligned(stage_dir).items():
-        log_trace(rec, f"{ROOT}/{key}", demo.t, demo.x)
+        log_trace(rec, f"{ROOT}/{key}", demo.t, demo.x, label=f"{demo.source} {demo.index}")
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    """The aligned demonstrations in 3-D (from above when they lie in the z = 0 plane)."""
+    """The aligned demonstrations in 3-D (from above when they lie in the z = 0 plane), one sub-tab per
+    source when there are several."""
     try:
-        paths = [d.x for d in plan_contract.load_aligned(stage_dir).values()]
+        demos = list(plan_contract.load_aligned(stage_dir).values())
     except FileNotFoundError:
-        paths = []
-    return spatial3d(ROOT, "align: aligned demonstrations (m)", paths)
+        demos = []
+    groups: dict[str, list[np.ndarray]] = {}
+    for d in demos:
+        groups.setdefault(d.source, []).append(d.x)
+    return spatial3d_per_group(ROOT, "align: aligned demonstrations (m)", groups)

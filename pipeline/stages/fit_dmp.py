@@ -38,7 +38,7 @@ from pipeline.contracts.stage import StageContext
 from pipeline.model_factory import make, rollout_to
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress
-from pipeline.recording import REFERENCE, colour, log_path, log_series, log_trace, spatial3d
+from pipeline.recording import REFERENCE, colour, log_path, log_series, log_trace, spatial3d_per_group
 from pipeline.skills.history import history
 from pipeline.skills.store import SkillRef, SkillStore, StoredVersion
 
@@ -164,13 +164,13 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
         if r.case not in seen:
             seen.add(r.case)
             log_path(rec, f"{ROOT}/{r.case}/demo", r.target, REFERENCE)
-        log_trace(rec, f"{ROOT}/{r.case}/{r.label}", r.t, r.y, colour(r.label))
+        log_trace(rec, f"{ROOT}/{r.case}/{r.label}", r.t, r.y, colour(r.label), label=r.label)
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
     """The baselines' rollouts in 3-D, coloured by method (from above for planar skills)."""
-    paths = [r.target for r in rollouts.load(stage_dir)] if (stage_dir / rollouts.ROLLOUTS).exists() else []
-    view = spatial3d(ROOT, "dmp: baseline rollouts (m)", paths)
+    found = rollouts.load(stage_dir) if (stage_dir / rollouts.ROLLOUTS).exists() else []
+    view = spatial3d_per_group(ROOT, "dmp: baseline rollouts (m)", rollouts.targets_by_case(found))
     if not (stage_dir / LINEAGE).exists():
         return view
     plots = [

@@ -43,7 +43,7 @@ from pipeline.model_factory import make, rollout_to
 from pipeline.parallel import map_ordered
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress, shown
-from pipeline.recording import REFERENCE, colour, log_path, log_series, log_strips_over, spatial3d
+from pipeline.recording import REFERENCE, colour, log_path, log_series, log_strips_over, spatial3d_per_group
 
 log = logging.getLogger(__name__)
 
@@ -267,13 +267,17 @@ def errors_csv(out: list[Rollout]) -> str:
 
 #: The error per increment, apart from the 3-D content so its view holds only these series.
 ERROR_ROOT = f"{ROOT}/errors"
+#: The same errors' decimal logarithm: rerun's plots have no log axis, and a linear one hides a drop
+#: over orders of magnitude (obstacle's ~11 -> ~0.01).
+LOG10_ERROR_ROOT = f"{ROOT}/errors_log10"
 
 
 def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
-    """``/idmp/<case>/rollout`` at every increment (timeline ``increment``), ``/idmp/<case>/error`` per
-    increment, ``/idmp/<case>/target``; ``/idmp/<case>/dmp_equal_params`` for experiment 1;
-    ``/idmp/interpolate/<a>_<b>/<alpha>`` style blends (30) for experiment 2.  Placements other than
-    ``time`` suffix the entity (``rollout_random``)."""
+    """``/idmp/<case>/rollout`` at every increment (timeline ``increment``), ``/idmp/errors/<case>/error``
+    per increment and its log10 ``/idmp/errors_log10/<case>/error``, ``/idmp/<case>/target``;
+    ``/idmp/<case>/dmp_equal_params`` for experiment 1; ``/idmp/interpolate/<a>_<b>/<alpha>`` style
+    blends (30) for experiment 2.  Placements other than ``time`` suffix the entity
+    (``rollout_random``)."""
     for r in rollouts.load(stage_dir):
         root = f"{ROOT}/{r.case}"
         if not r.grown:
@@ -284,10 +288,15 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
         log_path(rec, f"{root}/target", r.target, REFERENCE)
         rollout, error = f"{root}/rollout{suffix}", f"{ERROR_ROOT}/{r.case}/error{suffix}"
         rec.log(rollout, rr.LineStrips3D.from_fields(colors=[rgb]), static=True)
+        log10 = f"{LOG10_ERROR_ROOT}/{r.case}/error{suffix}"
         rec.log(error, rr.SeriesLines(colors=[rgb], names=[f"{r.case} {r.label}"]), static=True)
+        rec.log(log10, rr.SeriesLines(colors=[rgb], names=[f"{r.case} {r.label} (log10)"]), static=True)
         m = np.arange(len(r.history))
         log_strips_over(rec, rollout, "increment", m, r.history, also_time=True)
-        log_series(rec, error, "increment", np.arange(len(r.errors)), r.errors, also_time=True)
+        k = np.arange(len(r.errors))
+        log_series(rec, error, "increment", k, r.errors, also_time=True)
+        with np.errstate(divide="ignore"):  # e = 0 (an exact fit) has no logarithm: not drawn
+            log_series(rec, log10, "increment", k, np.log10(r.errors), also_time=True)
     for b in blends.load(stage_dir):
         log_path(rec, f"{ROOT}/interpolate/{b.a}_{b.b}/{b.alpha:.2f}", b.y)
 
@@ -295,11 +304,19 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
     """The rollouts (3-D, from above for planar skills) and the stop criterion per increment; both are
     on ``increment`` and on ``time`` (increment m at m seconds), so the tab shows them on either."""
-    paths = [r.target for r in rollouts.load(stage_dir)] if (stage_dir / rollouts.ROLLOUTS).exists() else []
+    found = rollouts.load(stage_dir) if (stage_dir / rollouts.ROLLOUTS).exists() else []
+    groups = rollouts.targets_by_case(found)
+    mixed = blends.load(stage_dir) if (stage_dir / blends.INTERPOLATIONS).exists() else []
+    if mixed:
+        groups["interpolate"] = [b.y for b in mixed]
     return rrb.Horizontal(
-        spatial3d(ROOT, "idmp rollouts per increment (m)", paths),
-        rrb.TimeSeriesView(
-            origin=ERROR_ROOT, name="idmp stop criterion e (m) per increment (on time: increment m at m s)"
+        spatial3d_per_group(ROOT, "idmp rollouts per increment (m)", groups),
+        rrb.Vertical(
+            rrb.TimeSeriesView(
+                origin=ERROR_ROOT,
+                name="idmp stop criterion e (m) per increment (on time: increment m at m s)",
+            ),
+            rrb.TimeSeriesView(origin=LOG10_ERROR_ROOT, name="log10 of the stop criterion e (log10 m)"),
         ),
         name="idmp",
     )

@@ -12,6 +12,7 @@ import dataclasses
 import logging
 from pathlib import Path
 
+import numpy as np
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
@@ -22,7 +23,7 @@ from pipeline.errors import DataError
 from pipeline.logs.sources import Recording, expand
 from pipeline.progress import progress
 from pipeline.reading import read_recording
-from pipeline.recording import log_pen_frames, log_trace, spatial3d
+from pipeline.recording import log_pen_frames, log_trace, spatial3d_per_group
 
 log = logging.getLogger(__name__)
 
@@ -73,12 +74,16 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     along it (``.../pen``) where the log has an orientation."""
     for demo in demos_contract.load(stage_dir):
         entity = f"{ROOT}/{demo.source}/{demo.index}"
-        log_trace(rec, entity, demo.t, demo.position)
+        log_trace(rec, entity, demo.t, demo.position, label=f"{demo.source} {demo.index}")
         if demo.orientation is not None:
             log_pen_frames(rec, f"{entity}/pen", demo.position, demo.orientation)
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    """The raw demonstrations in 3-D (from above when they lie in the z = 0 plane)."""
+    """The raw demonstrations in 3-D (from above when they lie in the z = 0 plane), one sub-tab per
+    source when there are several."""
     demos = demos_contract.load(stage_dir) if (stage_dir / demos_contract.DEMOS).exists() else []
-    return spatial3d(ROOT, "ingest: raw pen-tip positions (m)", [d.position for d in demos])
+    groups: dict[str, list[np.ndarray]] = {}
+    for d in demos:
+        groups.setdefault(d.source, []).append(d.position)
+    return spatial3d_per_group(ROOT, "ingest: raw pen-tip positions (m)", groups)

@@ -37,8 +37,9 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    """The report's tab: a 2-D view per figure this run made (an experiment draws only its own)."""
-    return rrb.Grid(
+    """The report's tab: one sub-tab per figure this run made (an experiment draws only its own), so
+    each is seen whole at the viewer's size rather than as a thumbnail in a grid."""
+    return rrb.Tabs(
         *[rrb.Spatial2DView(origin=f"{ROOT}/{p.stem}", name=p.stem) for p in figures(stage_dir)],
         name="report",
     )

@@ -34,7 +34,7 @@ from pipeline import artifacts, checks
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts import rollouts, runs, scores
 from pipeline.contracts.rollouts import Method, Rollout
-from pipeline.contracts.scores import Score
+from pipeline.contracts.scores import CHARTED, Score
 from pipeline.contracts.stage import StageContext
 from pipeline.parallel import MIN_TASKS_PER_WORKER, map_ordered
 from pipeline.recording import colour
@@ -44,8 +44,34 @@ log = logging.getLogger(__name__)
 
 ROOT = "/score"
 MM = 1e3
-#: The metrics the score tab draws as bar charts over the methods.
-CHARTED = ("mse_mm2", "max_dev_mm", "dtw_mm")
+
+
+#: Above this many cases the score charts draw each method's mean over the cases instead.
+CHART_CASES = 12
+
+
+def _bars(
+    cases: list[str], methods: list[str], value: dict[tuple[str, str, str], float], metric: str
+) -> list[tuple[str, float, float, str]]:
+    """``(entity, abscissa, value, method)`` of every bar of ``metric``'s chart: per (case, method), the
+    bars of one case side by side with a gap between cases; or, beyond :data:`CHART_CASES` cases, per
+    method its mean over the cases it has."""
+    bars: list[tuple[str, float, float, str]] = []
+    if len(cases) > CHART_CASES:
+        for m in methods:
+            have = [value[c, m, metric] for c in cases if (c, m, metric) in value]
+            if have:
+                entity = f"{ROOT}/charts/{metric}/mean_of_{len(have)}_cases/{m}"
+                bars.append((entity, float(len(bars)), float(np.mean(have)), m))
+        return bars
+    slot = 0
+    for case in cases:
+        present = [m for m in methods if (case, m, metric) in value]
+        for m in present:
+            bars.append((f"{ROOT}/charts/{metric}/{case}/{m}", float(slot), value[case, m, metric], m))
+            slot += 1
+        slot += 1 if present else 0  # a gap between cases
+    return bars
 
 
 def trajectory_metrics(y: np.ndarray, x: np.ndarray) -> dict[str, float]:
@@ -131,7 +157,10 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
     ``/score/tables/<metric>`` one Markdown table per metric (cases x methods, the metric's unit in its
     name); ``/score/charts/<metric>/<case>/<method>`` for the :data:`CHARTED` metrics, one bar per
     (case, method) entity -- rerun's bar charts carry no labels, so the entity path (shown in the legend
-    and on hover) names metric, case and method, bars of one case side by side, coloured by method.
+    and on hover) names metric, case and method, bars of one case side by side, coloured by method.  With
+    more than :data:`CHART_CASES` cases, one bar per method,
+    ``/score/charts/<metric>/mean_of_<n>_cases/<method>``: its mean over the ``n`` cases it has (the
+    tables keep every case), since hundreds of bars are read by no one and each costs ~7 kB in the file.
     Wall-clock times stay out (they are in timings.json), so two runs of one config give recordings
     ``rerun rrd compare`` finds equal."""
     rows = scores.read(stage_dir / scores.SCORES)
@@ -140,14 +169,8 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
     metrics = list(dict.fromkeys(r.metric for r in rows))
     value = {(r.case, r.method, r.metric): r.value for r in rows}
     for metric in CHARTED:
-        slot = 0
-        for case in cases:
-            present = [m for m in methods if (case, m, metric) in value]
-            for m in present:
-                bar = rr.BarChart([value[case, m, metric]], abscissa=[float(slot)], color=colour(m))
-                rec.log(f"{ROOT}/charts/{metric}/{case}/{m}", bar, static=True)
-                slot += 1
-            slot += 1 if present else 0  # a gap between cases
+        for entity, x, v, m in _bars(cases, methods, value, metric):
+            rec.log(entity, rr.BarChart([v], abscissa=[x], color=colour(m)), static=True)
     for metric in metrics:
         cell = {(r.case, r.method): f"{r.value:.4g}" for r in rows if r.metric == metric}
         doc = f"### {metric}\n\n" + _table(cases, methods, cell, "case")

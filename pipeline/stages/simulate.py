@@ -211,9 +211,10 @@ def make_controller(method: Controller, cfg: DictConfig, network: Any = None) ->
     return make_library_controller(kind.value, **c[kind.value])
 
 
-def _arrays(res: Any, goal: np.ndarray, gain: float) -> dict[str, np.ndarray]:
+def _arrays(res: Any, goal: np.ndarray, gain: float, every: int) -> dict[str, np.ndarray]:
+    """A run's arrays, with the recording's copy at ``sim.record_hz`` (every ``every``-th step)."""
     arrays = {name: getattr(res, name) for name in runs.RUN_ARRAYS}
-    return {**arrays, "goal": goal, "force_gain": np.array(gain)}
+    return {**arrays, **runs.view_arrays(arrays, every), "goal": goal, "force_gain": np.array(gain)}
 
 
 @dataclass
@@ -307,7 +308,8 @@ def run_group(
                 "has_obstacle": traj.n_blocks is not None,
             }
             name = runs.run_file(traj.case, method.value)
-            runs.save_run(ctx.out / name, _arrays(res, goal, scene.estimate_gain), flags)
+            arrays = _arrays(res, goal, scene.estimate_gain, sim_views.record_every(sim))
+            runs.save_run(ctx.out / name, arrays, flags)
             network = res.network
             entry = RunEntry(
                 traj.case,
