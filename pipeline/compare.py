@@ -10,6 +10,9 @@ Writes into ``<sweep dir>`` (or ``--out``):
 ``compare.md``    Markdown: the chosen metric, mean over cases, one row per variant, one column per method
 ``compare.png``   the chosen metric (mean over cases) against the first swept parameter, one line per
                   method and value of the other swept parameters
+``compare.rrd``   the rerun recording of every variant side by side, each under
+                  ``/variants/<its swept overrides>`` (:mod:`pipeline.compare_recording`); not with
+                  ``--no-recording``
 
 and prints the Markdown table.
 
@@ -22,12 +25,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections import Counter
 from pathlib import Path
 
 import pandas as pd
 import yaml
 
-from pipeline.contracts.scores import SCORES
+from pipeline import compare_recording
+from pipeline.contracts.scores import CHARTED, SCORES
 from pipeline.rundir import NON_RESULT_KEYS
 
 
@@ -43,16 +48,31 @@ def _overrides(variant: Path) -> dict[str, str]:
     return out
 
 
-def collect(sweep: Path) -> tuple[pd.DataFrame, list[str]]:
-    """All variants' scores with their parameters; and the names of the swept parameters."""
-    variants = sorted(p.parent for p in sweep.rglob(SCORES) if p.parent.name != "score")
-    if not variants:
+def variants(sweep: Path) -> tuple[dict[Path, dict[str, str]], list[str]]:
+    """Every variant's run directory with its overrides (sorted by directory); and the swept parameters."""
+    dirs = sorted(p.parent for p in sweep.rglob(SCORES) if p.parent.name != "score")
+    if not dirs:
         raise FileNotFoundError(f"no {SCORES} under {sweep}: run the sweep (with stage=all or score) first")
-    params = {v: _overrides(v) for v in variants}
+    params = {v: _overrides(v) for v in dirs}
     keys = sorted({k for p in params.values() for k in p})
     swept = [k for k in keys if len({p.get(k) for p in params.values()}) > 1]
+    return params, swept
+
+
+def variant_names(sweep: Path, params: dict[Path, dict[str, str]], swept: list[str]) -> dict[Path, str]:
+    """Each variant's name: its swept overrides, ``key=value`` joined by commas (a variant without one of
+    them leaves it out); its directory under ``sweep`` if that leaves two alike or nothing at all."""
+    names = {v: ",".join(f"{k}={p[k]}" for k in swept if k in p) for v, p in params.items()}
+    counts = Counter(names.values())
+    where = {v: v.name if v == sweep else v.relative_to(sweep).as_posix() for v in params}
+    return {v: name if name and counts[name] == 1 else where[v] for v, name in names.items()}
+
+
+def collect(sweep: Path) -> tuple[pd.DataFrame, list[str]]:
+    """All variants' scores with their parameters; and the names of the swept parameters."""
+    params, swept = variants(sweep)
     frames = []
-    for v in variants:
+    for v in params:
         df = pd.read_csv(v / SCORES)
         df.insert(0, "variant", str(v.relative_to(sweep)))
         for k in swept:
@@ -69,6 +89,14 @@ def _numeric(value: str | None) -> object:
     except ValueError:
         return value
     return int(number) if number.is_integer() and "." not in value else number
+
+
+def _sort_key(value: str | None) -> tuple[int, float, str]:
+    """Missing values first, then numbers by value, then the other values by name."""
+    if value is None:
+        return (0, 0.0, "")
+    number = _numeric(value)
+    return (1, float(number), "") if isinstance(number, (int, float)) else (2, 0.0, str(value))
 
 
 def summary(df: pd.DataFrame, swept: list[str], metric: str) -> pd.DataFrame:
@@ -132,8 +160,22 @@ def plot(table: pd.DataFrame, swept: list[str], metric: str, path: Path) -> Path
     return path
 
 
-def compare(sweep: Path, metric: str = "mse_mm2", out: Path | None = None) -> dict[str, Path]:
-    """Gather, tabulate and plot; returns the written files."""
+def record(sweep: Path, metric: str, markdown: str, path: Path) -> Path:
+    """``compare.rrd``: every variant of ``sweep`` under its own entity subtree, named by its swept
+    overrides (:func:`variant_names`), the chosen ``metric`` charted besides the default ones."""
+    params, swept = variants(sweep)
+    names = variant_names(sweep, params, swept)
+    # in the summary table's order (numbers as numbers), which is also the order of their colours
+    ordered = sorted(params, key=lambda v: [_sort_key(params[v].get(k)) for k in swept] + [str(v)])
+    listed = [compare_recording.Variant(names[v], v) for v in ordered]
+    metrics = [*CHARTED, metric]
+    return compare_recording.write(path, listed, markdown, f"compare {sweep}", metrics)
+
+
+def compare(
+    sweep: Path, metric: str = "mse_mm2", out: Path | None = None, recording: bool = True
+) -> dict[str, Path]:
+    """Gather, tabulate, plot and (``recording``) write ``compare.rrd``; returns the written files."""
     out = out or sweep
     df, swept = collect(sweep)
     table = summary(df, swept, metric)
@@ -145,6 +187,8 @@ def compare(sweep: Path, metric: str = "mse_mm2", out: Path | None = None) -> di
     )
     files["md"].write_text(markdown, encoding="utf-8")
     plot(table, swept, metric, files["png"])
+    if recording:
+        files["rrd"] = record(sweep, metric, markdown, out / compare_recording.COMPARE_RRD)
     print(markdown)
     return files
 
@@ -160,9 +204,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--out", type=Path, default=None, help="where to write (default: the sweep directory)"
     )
+    parser.add_argument(
+        "--no-recording",
+        dest="recording",
+        action="store_false",
+        help=f"do not write {compare_recording.COMPARE_RRD} (the variants side by side in rerun)",
+    )
     args = parser.parse_args(argv)
     try:
-        files = compare(args.sweep, args.metric, args.out)
+        files = compare(args.sweep, args.metric, args.out, args.recording)
     except (FileNotFoundError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -1,5 +1,6 @@
 """pipeline.compare on a synthetic sweep: swept parameters found from Hydra's override records,
-one tidy CSV, one Markdown table, one PNG; clean errors for an empty directory or unknown metric."""
+one tidy CSV, one Markdown table, one PNG, one rerun recording; clean errors for an empty directory
+or unknown metric."""
 
 from __future__ import annotations
 
@@ -7,9 +8,12 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import rerun as rr
+import rerun.chunk as rrc
 import yaml
 
-from pipeline import compare
+from pipeline import compare, compare_recording
+from pipeline.compare_recording import ROOT, SUMMARY
 from pipeline.contracts.scores import COLUMNS
 
 
@@ -67,3 +71,28 @@ def test_clean_errors(tmp_path: Path, sweep: Path, capsys: pytest.CaptureFixture
     assert "no scores.csv" in capsys.readouterr().err
     assert compare.main([str(sweep), "--metric", "nope"]) == 2
     assert "metric 'nope'" in capsys.readouterr().err
+
+
+def test_writes_a_recording_with_every_variant(sweep: Path) -> None:
+    """Without rollouts (a synthetic sweep) compare.rrd still holds every variant's score bars, named
+    by its swept overrides (tests/test_compare_recording.py reads one of a real sweep)."""
+    files = compare.compare(sweep, "mse_mm2")
+    entities = {c.entity_path for c in rrc.RrdReader(files["rrd"]).stream().collect().stream()}
+    for kernels in (5, 20):
+        for inc in (10, 30):
+            name = rr.escape_entity_path_part(f"dmp.n_kernels={kernels},idmp.max_increments={inc}")
+            assert {f"{ROOT}/{name}/scores/mse_mm2/{m}" for m in ("dmp", "idmp")} <= entities
+    assert SUMMARY in entities
+
+
+def test_variant_names_fall_back_to_the_directory(tmp_path: Path) -> None:
+    a, b, c = (tmp_path / "exp" / n for n in ("a", "b", "c"))
+    params = {a: {"x": "1", "y": "2"}, b: {"x": "1", "y": "2"}, c: {"x": "3"}}
+    assert compare.variant_names(tmp_path, params, ["x", "y"]) == {a: "exp/a", b: "exp/b", c: "x=3"}
+    assert compare.variant_names(a, {a: {}}, []) == {a: "a"}  # a run directory itself: its name
+
+
+def test_recording_needs_variants(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="no variants"):
+        compare_recording.write(tmp_path / "compare.rrd", [], "", "compare nothing")
+    assert not list(tmp_path.iterdir())
