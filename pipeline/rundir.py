@@ -138,8 +138,8 @@ class RunDir:
         path = (base or self.path) / name / DONE
         try:
             return artifacts.load_json(path)
-        except (FileNotFoundError, json.JSONDecodeError):
-            return None
+        except (FileNotFoundError, NotADirectoryError, PermissionError, json.JSONDecodeError):
+            return None  # no complete stage there: never run, a file, unreadable, or cut short
 
     def is_complete(self, name: str, base: Path | None = None) -> bool:
         mark = self.marker(name, base)
@@ -226,7 +226,9 @@ class RunDir:
             if not root.is_dir():
                 continue
             for candidate in sorted(root.iterdir()):
-                if candidate.resolve() != self.path.resolve() and self.is_complete(need, candidate):
+                if not candidate.is_dir() or candidate.resolve() == self.path.resolve():
+                    continue  # a sibling file (a log beside the run directories) is no candidate
+                if self.is_complete(need, candidate):
                     return candidate
         return None
 

@@ -167,6 +167,27 @@ def test_run_dir_refuses_and_does_not_adopt_artifacts_of_other_code(
     assert not new.stage_dir("first").exists()
 
 
+def test_a_file_beside_the_run_directories_is_no_candidate(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A log file among the siblings (``run_dir=/tmp/x`` searches /tmp) is skipped when looking for
+    artifacts to adopt, not a NotADirectoryError; a complete sibling after it is still found."""
+    _fake_package(tmp_path / "pkg")
+    keys = _keys(monkeypatch, tmp_path / "pkg")
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    (runs / "a.log").write_text("not a run directory\n")
+    with pytest.raises(MissingInputError):
+        RunDir(runs / "new", SPECS, keys).ensure_inputs("second", [runs])
+    with monkeypatch.context() as m:
+        m.setattr(cd, "PROJECT_PACKAGES", ("fakepkg",))
+        m.syspath_prepend(str(tmp_path / "pkg"))
+        done = RunDir(runs / "b_done", SPECS, keys)
+        done.begin("first")
+        done.finish("first", 0.0, [])
+    assert RunDir(runs / "new", SPECS, keys).ensure_inputs("second", [runs]) == [("first", runs / "b_done")]
+
+
 # --- end to end: python -m pipeline in a copy of the project -------------------------------------------
 
 COPIED = ("pipeline", "idmp", "conf", "hydra_plugins")
