@@ -12,6 +12,13 @@ first demonstration, 1000 samples) this times, best of ``--repeats``, in the sam
 and prints their medians over the shapes, the ratio of those, and the targets: growth <= 15 ms
 per shape, or <= 1.5x the 30 rollouts.
 
+Growth's own stop-criterion rollouts do less than the yardstick's, which the output says: they
+reuse the forcing term growth has computed on the grid for the Lemma 1 update, and with
+``tol=None`` (no stop decision waits for them) they are integrated together after the updates.
+Two more rows, not in the targets, show what that is worth: growth with a tolerance it never
+reaches (its rollouts one per increment), and the 30 rollouts given their forcing values
+(``forcing_values=``, the integration alone).
+
 Run: ``.venv/bin/python bench/bench_growth.py [--shapes N] [--repeats R]``.
 """
 
@@ -30,6 +37,7 @@ from threadpoolctl import threadpool_info, threadpool_limits
 
 import idmp
 from idmp import DMP, IDMP
+from idmp.phase import phase
 
 INCREMENTS = 30
 TARGET_MS = 15.0
@@ -50,19 +58,28 @@ def best_of(call, repeats: int) -> tuple[object, float]:
     return result, best
 
 
-def time_shape(t: np.ndarray, x: np.ndarray, repeats: int) -> tuple[float, float]:
-    """(growth, 30 rollouts) of one demonstration, seconds, best of ``repeats`` each."""
+def time_shape(t: np.ndarray, x: np.ndarray, repeats: int) -> tuple[float, float, float, float]:
+    """(growth, 30 rollouts, growth with a tolerance, 30 rollouts given the forcing values) of one
+    demonstration, seconds, best of ``repeats`` each."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", idmp.DegenerateGoalWarning)
         base = DMP(5).fit(t, x)
     skill, grow_s = best_of(lambda: IDMP(base, max_increments=INCREMENTS, tol=None).fit(t, x), repeats)
 
-    def rollouts():
+    def rollouts(forcing: list | None = None):
         for m in range(1, skill.n_increments_ + 1):
-            skill.at(m).rollout(t, x0=x[0], g=x[-1], tau=t[-1], forcing_values=None)
+            values = None if forcing is None else forcing[m - 1]
+            skill.at(m).rollout(t, x0=x[0], g=x[-1], tau=t[-1], forcing_values=values)
 
     _, rollouts_s = best_of(rollouts, repeats)
-    return grow_s, rollouts_s
+    # A tolerance growth never reaches: the same 30 increments, with a stop decision after each.
+    tol = 1e-12 * float(skill.errors_.min())
+    stopping, stopping_s = best_of(lambda: IDMP(base, max_increments=INCREMENTS, tol=tol).fit(t, x), repeats)
+    assert stopping.n_increments_ == INCREMENTS
+    s = phase(t - t[0], t[-1] - t[0], base.o)
+    forcing = [skill.at(m).forcing(s) for m in range(1, skill.n_increments_ + 1)]
+    _, given_s = best_of(lambda: rollouts(forcing), repeats)
+    return grow_s, rollouts_s, stopping_s, given_s
 
 
 def blas_summary() -> str:
@@ -82,15 +99,17 @@ def main(argv=None) -> int:
 
     shapes = lasa_shapes()
     names = list(shapes)[: args.shapes or None]
-    grow, roll = [], []
+    grow, roll, stopping, given = [], [], [], []
     # Small matrices (1000 x <= 35): BLAS threads only contend, as in bench_lasa.py and the pipeline.
     with threadpool_limits(limits=1, user_api="blas"):
         blas = blas_summary()
         for i, name in enumerate(names):
             t, x = shapes[name][0]
-            g, r = time_shape(t, x, args.repeats)
+            g, r, st, gi = time_shape(t, x, args.repeats)
             grow.append(g)
             roll.append(r)
+            stopping.append(st)
+            given.append(gi)
             print(f"\r{i + 1}/{len(names)} shapes", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
 
@@ -121,6 +140,19 @@ def main(argv=None) -> int:
     ]
     for label, value in rows:
         print(f"  {label:<34}{value}")
+    print("not in the targets:")
+    stopping_ms, given_ms = np.median(stopping) * 1e3, np.median(given) * 1e3
+    rows = [
+        ("growth with a tolerance", f"{stopping_ms:8.2f} ms  (never reached: a rollout per increment)"),
+        ("30 rollouts given the forcing", f"{given_ms:8.2f} ms  (forcing_values=: integration only)"),
+    ]
+    for label, value in rows:
+        print(f"  {label:<34}{value}")
+    print(
+        "note: growth's stop-criterion rollouts reuse the forcing term it computed on the grid for the\n"
+        "  Lemma 1 update (the 30 rollouts above evaluate theirs), and with tol=None they are integrated\n"
+        "  together after the updates"
+    )
     return 0
 
 

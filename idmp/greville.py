@@ -40,6 +40,12 @@ This module implements that update robustly:
   It reduces to :math:`c^+` when :math:`c` has full column rank
   (:math:`Q = 0`) and to the second branch of eq. (9) when :math:`c = 0`
   (:math:`Q = I`).
+* The least-squares updates (:func:`lstsq_append`, :class:`LstsqAppend`) need
+  :math:`c^+` only applied to the targets: they take it from a Householder QR
+  of :math:`[c \mid Y]` and the SVD of the small factor :math:`R` (the same
+  singular values and rank decision as the SVD of :math:`c`), about a third of
+  the cost of the SVD of the tall :math:`c` and the :math:`k \times N`
+  pseudo-inverse it would form (see :func:`_pinv_times`).
 
 Complex inputs are supported (replace :math:`{}^T` by the conjugate transpose).
 All computations are done in double precision (float32 input is promoted).
@@ -50,6 +56,7 @@ from __future__ import annotations
 import numbers
 
 import numpy as np
+from scipy.linalg import get_lapack_funcs
 
 __all__ = ["pinv_append", "lstsq_append", "LstsqAppend", "solve_appended"]
 
@@ -117,29 +124,27 @@ def _ct(x: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------- #
 # core
 # --------------------------------------------------------------------------- #
-def _block_terms(
+def _projection(
     A: np.ndarray, A_pinv: np.ndarray, a: np.ndarray, rcond: float | None, A_norm: float | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    r"""Shared intermediate terms of eq. (9) / Cline's formula.
+) -> tuple[np.ndarray, np.ndarray, float]:
+    r""":math:`d = A^+ a`, :math:`c = (I - A A^+) a` (one refinement step each) and the rank tolerance.
 
-    Returns ``(d, c_pinv, Vn, dVn, G)``, where ``c_pinv`` is the truncated
-    pseudo-inverse of :math:`c`, the columns of ``Vn`` (k x (k - r)) span the
-    null space of :math:`c`, ``dVn = d @ Vn`` and
-    ``G = I + dVn^H dVn``.  With :math:`Q = V_n V_n^H`, the matrix
-    :math:`QK` equals :math:`V_n G^{-1} V_n^H`, because :math:`Q` commutes
-    with :math:`I + Q d^T d Q`.  ``A_norm`` is :math:`\|A\|_F` if the caller
-    has it (:class:`LstsqAppend` computes it once for all its blocks).
+    The tolerance is ``rcond * ||[A | a]||_F`` (see :func:`pinv_append`); ``A_norm`` is
+    :math:`\|A\|_F` if the caller has it (:class:`LstsqAppend` computes it once for all its
+    blocks).
     """
     N, n = A.shape
     k = a.shape[1]
 
     # d = A^+ a and c = (I - A A^+) a, with one step of iterative refinement
-    # so that c has no spurious component in range(A).
+    # so that c has no spurious component in range(A). The subtractions are in place: the same
+    # values as c = a - A @ d and c = c - A @ delta.
     d = A_pinv @ a
-    c = a - A @ d
+    c = A @ d
+    np.subtract(a, c, out=c)
     delta = A_pinv @ c
     d = d + delta
-    c = c - A @ delta
+    np.subtract(c, A @ delta, out=c)
 
     # Relative rank tolerance for c.  ||[A | a]||_F is a cheap upper bound on
     # sigma_max([A | a]) (within a factor sqrt(rank)).
@@ -148,20 +153,84 @@ def _block_terms(
     if A_norm is None:
         A_norm = np.linalg.norm(A)
     scale = np.sqrt(A_norm**2 + np.linalg.norm(a) ** 2)
-    tol = rcond * scale
+    return d, c, rcond * scale
 
+
+def _block_terms(
+    A: np.ndarray, A_pinv: np.ndarray, a: np.ndarray, rcond: float | None, A_norm: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+    r"""Shared intermediate terms of eq. (9) / Cline's formula.
+
+    Returns ``(d, c_pinv, Vn, dVn, G)``, where ``c_pinv`` is the truncated
+    pseudo-inverse of :math:`c`, the columns of ``Vn`` (k x (k - r)) span the
+    null space of :math:`c`, ``dVn = d @ Vn`` and ``G = I + dVn^H dVn``.  With
+    :math:`Q = V_n V_n^H`, the matrix :math:`QK` equals :math:`V_n G^{-1} V_n^H`,
+    because :math:`Q` commutes with :math:`I + Q d^T d Q`.  ``A_norm`` is as for
+    :func:`_projection`.  If :math:`c` has full column rank (``r = k``, so
+    :math:`Q = 0`), ``Vn, dVn, G`` are ``None``.
+    """
+    d, c, tol = _projection(A, A_pinv, a, rcond, A_norm)
+    return (d, *_svd_terms(d, c, tol))
+
+
+def _svd_terms(
+    d: np.ndarray, c: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+    """``(c_pinv, Vn, dVn, G)`` of :func:`_block_terms` from the SVD of ``c``."""
+    k = c.shape[1]
     U, s, Vh = np.linalg.svd(c, full_matrices=False)
     r = int(np.count_nonzero(s > tol))
     c_pinv = (_ct(Vh[:r]) / s[:r]) @ _ct(U[:, :r])  # (k, N)
+    if r < k and Vh.shape[0] < k:  # N < k: the reduced SVD has only N right vectors
+        Vh = np.linalg.svd(c, full_matrices=True)[2]
+    return (c_pinv, *_cline_terms(d, Vh, r))
 
+
+def _cline_terms(
+    d: np.ndarray, Vh: np.ndarray, r: int
+) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+    """``(Vn, dVn, G)`` of :func:`_block_terms` from all ``k`` right singular vectors of :math:`c`,
+    ``r`` of which belong to singular values above the tolerance; ``None`` each if ``r = k``."""
+    k = Vh.shape[1]
+    if r == k:  # full column rank: Q = 0
+        return None, None, None
     # Null space of c inside C^k: the right singular vectors of the
     # discarded and the missing singular values (rows r..k-1 of the full Vh).
-    if Vh.shape[0] < k:  # N < k: the reduced SVD has only N right vectors
-        Vh = np.linalg.svd(c, full_matrices=True)[2]
     Vn = _ct(Vh[r:])  # (k, k - r)
     dVn = d @ Vn  # (n, k - r)
     G = np.eye(k - r, dtype=dVn.dtype) + _ct(dVn) @ dVn
-    return d, c_pinv, Vn, dVn, G
+    return Vn, dVn, G
+
+
+def _pinv_times(c: np.ndarray, Y: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, int]:
+    r"""``(c^+ Y, Vh, r)``: the truncated pseudo-inverse of ``c`` (N x k, ``k <= N``) applied to ``Y``,
+    by a QR of :math:`c` and the SVD of its :math:`k \times k` factor.
+
+    With :math:`c = Q R` and :math:`R = U_R \Sigma V^H`, :math:`c = (Q U_R) \Sigma V^H` is the SVD
+    of :math:`c`, so
+
+    .. math:: c^+ Y = V_r \Sigma_r^{-1} U_{R,r}^H (Q^H Y),
+
+    over the ``r`` singular values above ``tol``. One Householder QR of :math:`[c \mid Y]` gives
+    both :math:`R` and :math:`Q^H Y` (its top-right block); neither the :math:`N \times k` factor
+    :math:`Q U_R` nor the :math:`k \times N` pseudo-inverse is formed, which is what the SVD of
+    :math:`c` itself would cost. ``Vh`` is :math:`V^H` (k x k), for :func:`_cline_terms`.
+    """
+    N, k = c.shape
+    # [c | Y] in Fortran order, so that LAPACK factorises it in place.
+    cY = np.empty((N, k + Y.shape[1]), dtype=np.result_type(c, Y), order="F")
+    cY[:, :k], cY[:, k:] = c, Y
+    geqrf, gesdd = get_lapack_funcs(("geqrf", "gesdd"), (cY,))
+    QR, _, _, info = geqrf(cY, overwrite_a=True)
+    if info != 0:  # pragma: no cover - only for an invalid argument
+        raise np.linalg.LinAlgError(f"LAPACK geqrf failed (info = {info})")
+    R = np.triu(QR[:k, :k])
+    # gesdd, the driver of np.linalg.svd, without its per-call overhead (which raises if it fails).
+    U_R, s, Vh, info = gesdd(R)
+    if info != 0:  # pragma: no cover - no convergence
+        U_R, s, Vh = np.linalg.svd(R)
+    r = int(np.count_nonzero(s > tol))
+    return _ct(Vh[:r]) @ ((_ct(U_R[:, :r]) @ QR[:k, k:]) / s[:r, None]), Vh, r
 
 
 def pinv_append(
@@ -268,8 +337,11 @@ def pinv_append(
 
     # Q K d^T A^+ (I - a c^+) = Vn G^{-1} (dVn^H A^+ - dVn^H d c^+),
     # using A^+ a = d.
-    rhs = _ct(dVn) @ A_pinv - (_ct(dVn) @ d) @ c_pinv
-    bT = c_pinv + Vn @ np.linalg.solve(G, rhs)
+    if Vn is None:  # c has full column rank: b^T = c^+ (+ 0.0, as adding the empty term's zeros)
+        bT = c_pinv + 0.0
+    else:
+        rhs = _ct(dVn) @ A_pinv - (_ct(dVn) @ d) @ c_pinv
+        bT = c_pinv + Vn @ np.linalg.solve(G, rhs)
     pinv_new = np.vstack([A_pinv - d @ bT, bT])
     return pinv_new, d, bT
 
@@ -334,9 +406,11 @@ def lstsq_append(
 
     Notes
     -----
-    The cost is :math:`O(N n k + N k (k + r) + n k r)`, and memory beyond
-    the inputs is :math:`O(N k)`.  The :math:`N \times (n + k)`
-    pseudo-inverse is never formed.
+    The cost is :math:`O(N n k + N (k + r)^2 + k^3)`, and memory beyond
+    the inputs is :math:`O(N (k + r))`.  Neither the :math:`N \times (n + k)`
+    pseudo-inverse nor :math:`c^+` is formed: for ``k <= N``, :math:`c^+ Y`
+    comes from a QR of :math:`[c \mid Y]` and the SVD of its
+    :math:`k \times k` factor :math:`R` (see :func:`_pinv_times`).
     """
     return LstsqAppend(A, A_pinv, rcond=rcond).solve(W, Y, a)
 
@@ -389,14 +463,24 @@ class LstsqAppend:
                 f"(n = {n} columns of A, matching Y of shape {Y.shape})"
             )
         vector = Y.ndim == 1
-        Y2 = Y[:, None] if vector else Y
-        W2 = W[:, None] if vector else W
-
-        d, c_pinv, Vn, dVn, G = _block_terms(A, self.A_pinv, a, self.rcond, self._A_norm)
-        cY = c_pinv @ Y2  # (k, r)
-        bTY = cY + Vn @ np.linalg.solve(G, _ct(dVn) @ (W2 - d @ cY))
-        W_new = np.vstack([W2 - d @ bTY, bTY])
+        W_new = self._solve(W[:, None] if vector else W, Y[:, None] if vector else Y, a)
         return W_new[:, 0] if vector else W_new
+
+    def _solve(self, W: np.ndarray, Y: np.ndarray, a: np.ndarray) -> np.ndarray:
+        r""":meth:`solve` of 2-D, finite, double-precision arrays used as given (IDMP growth builds them);
+        :math:`c^+ Y` by a QR of :math:`c` (:func:`_pinv_times`) if ``k <= N``, else by its SVD."""
+        d, c, tol = _projection(self.A, self.A_pinv, a, self.rcond, self._A_norm)
+        if a.shape[1] <= a.shape[0]:
+            cY, Vh, r = _pinv_times(c, Y, tol)
+            Vn, dVn, G = _cline_terms(d, Vh, r)
+        else:
+            c_pinv, Vn, dVn, G = _svd_terms(d, c, tol)
+            cY = c_pinv @ Y  # (k, r)
+            if Vn is None:  # + 0.0 as when the empty Cline term's zeros were added (-0.0 -> 0.0)
+                cY += 0.0
+        if Vn is not None:  # Cline's term Q K d^H (W - d c^+ Y), Q K = Vn G^-1 Vn^H
+            cY = cY + Vn @ np.linalg.solve(G, _ct(dVn) @ (W - d @ cY))
+        return np.vstack([W - d @ cY, cY])
 
 
 def solve_appended(
@@ -404,8 +488,9 @@ def solve_appended(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The modification weights of eq. (23) by a Lemma 1 solver for :math:`\\Psi` made once per growth:
     ``(theta_C, theta_U)`` of the target columns ``delta_f`` on ``[Psi, -upsilon]`` weighted by
-    :math:`\\Gamma / (1 - \\Gamma)` (:func:`idmp.idmp.modification_weights` without the reuse)."""
+    :math:`\\Gamma / (1 - \\Gamma)` (:func:`idmp.idmp.modification_weights` without the reuse). The
+    arrays, made by the growth, are used as given (2-D, finite, double precision: not checked)."""
     Y = delta_f * (gamma / (1.0 - gamma))[:, None]
-    W = lemma1.solve(lemma1.A_pinv @ Y, Y, -upsilon)
+    W = lemma1._solve(lemma1.A_pinv @ Y, Y, -upsilon)
     n = lemma1.A.shape[1]
     return W[:n], W[n:]

@@ -66,6 +66,7 @@ def modification_weights(
 
 
 _blas_controller: ThreadpoolController | None = None
+_NODES_PER_DRAW = 10  # growth draws nodes this many at a time (at most this many unused if it stops)
 
 
 def _single_threaded_blas():
@@ -176,11 +177,6 @@ class IDMP:
         a = self.feature_scale
         return rng.uniform(-a, a, self.dmp.n_kernels), float(rng.uniform(-a, a))
 
-    def _add_node(self) -> None:
-        w, b = self._node(self.W_e_.shape[1])
-        self.W_e_ = np.column_stack([self.W_e_, w])
-        self.beta_e_ = np.append(self.beta_e_, b)
-
     # -- growth -----------------------------------------------------------------------------
     def fit(self, t, x, xd=None, xdd=None) -> IDMP:
         """Grow towards one new trajectory (or several demonstrations of it), Algorithm 1.
@@ -227,14 +223,12 @@ class IDMP:
         # other demonstrations' targets are interpolated onto it in phase. Averaging the targets of
         # demonstrations on one grid gives the same least-squares solution as stacking them.
         s = phase(targets[names[0]][0].t, targets[names[0]][0].t[-1], dmp.o)
-        delta_f = np.concatenate(
-            [self._mean_target(demos, s) - dmp.forcing(s) for demos in targets.values()], axis=1
-        )
         phi = dmp.kernels(s)
         phi_sum = phi.sum(axis=1)
         Psi = normalized_features(phi, s)
+        f_original = Psi @ dmp.weights_  # dmp.forcing(s), the first term of eq. (22) in every state
+        delta_f = np.concatenate([self._mean_target(demos, s) - f_original for demos in targets.values()], 1)
         lemma1 = LstsqAppend(Psi, np.linalg.pinv(Psi), rcond=self.rcond)
-        f_original = Psi @ dmp.weights_  # theta^T Psi on the grid, the first term of eq. (22) in every state
         goals = np.stack([self._target_summary(demos) for demos in targets.values()])
         # The stop criterion rolls every demonstration out once per increment, with the same times,
         # start, goal and duration: the forcing-free part of those rollouts is prepared here, once.
@@ -260,36 +254,51 @@ class IDMP:
                     f"continue with the same styles, got {names}"
                 )
             self.styles_ = names
-        eta = enhancement_nodes(phi, self.W_e_, self.beta_e_, self.zeta)
+        # Nodes and their activations on the grid, in buffers for every node this call may add: an
+        # increment writes one column instead of copying the whole block.
+        M0, n = self.n_increments_, dmp.n_kernels
+        M_max = M0 + self.max_increments
+        W_e, beta_e = np.empty((n, M_max)), np.empty(M_max)
+        W_e[:, :M0], beta_e[:M0] = self.W_e_, self.beta_e_
+        eta_all = np.empty((s.size, M_max))
+        eta_all[:, :M0] = enhancement_nodes(phi, self.W_e_, self.beta_e_, self.zeta)
         f_grown = None
-        if self.n_increments_:
-            gamma, upsilon = incremental_features(phi_sum, s, eta)
+        if M0:
+            gamma, upsilon = incremental_features(phi_sum, s, eta_all[:, :M0])
             f_grown = self._grown_on_grid(f_original, Psi, gamma, upsilon, names)
-        error = self._error(checks, f_grown)
+        error = self._errors(checks, [self._forcings(checks, f_grown)])[0]
         errors = [error] if self.errors_.size == 0 else []
-        S, n, d = len(names), dmp.n_kernels, self._d
-        for _ in tqdm(
-            range(self.max_increments),
-            desc="IDMP increments",
-            unit="node",
-            disable=not self.progress,
-            leave=False,
-        ):
+        pending: list[list[np.ndarray]] = []  # forcing terms of states whose error is not taken yet
+        S, d = len(names), self._d
+        increments = range(M0, M_max)
+        if self.progress:
+            increments = tqdm(increments, desc="IDMP increments", unit="node", leave=False)
+        drawn = M0  # nodes W_e[:, :drawn] are drawn
+        for m in increments:  # m nodes so far; node m is added
             if self.tol is not None and error < self.tol:
                 break
-            self._add_node()
+            if m == drawn:  # the next few nodes, drawn together (a tight loop of them is faster)
+                drawn = min(M_max, m + _NODES_PER_DRAW)
+                for j in range(m, drawn):
+                    W_e[:, j], beta_e[j] = self._node(j)
+            self.W_e_, self.beta_e_ = W_e[:, : m + 1], beta_e[: m + 1]
             # Only the new node's activations are new; the normalisation of all of them changes.
-            eta = np.column_stack(
-                [eta, enhancement_nodes(phi, self.W_e_[:, -1:], self.beta_e_[-1:], self.zeta)]
-            )
-            gamma, upsilon = incremental_features(phi_sum, s, eta)
+            eta_all[:, m : m + 1] = enhancement_nodes(phi, W_e[:, m : m + 1], beta_e[m : m + 1], self.zeta)
+            gamma, upsilon = incremental_features(phi_sum, s, eta_all[:, : m + 1])
             theta_C, theta_U = solve_appended(lemma1, gamma, upsilon, delta_f)
             self._theta_C.append(theta_C.reshape(n, S, d).transpose(1, 0, 2))
             self._theta_U.append(theta_U.reshape(-1, S, d).transpose(1, 0, 2))
             self._targets.append(goals)
             self.n_increments_ += 1
-            error = self._error(checks, self._grown_on_grid(f_original, Psi, gamma, upsilon, names))
-            errors.append(error)
+            forcings = self._forcings(checks, self._grown_on_grid(f_original, Psi, gamma, upsilon, names))
+            if self.tol is None:  # no stop decision waits for the error: rolled out with the others below
+                pending.append(forcings)
+            else:
+                error = self._errors(checks, [forcings])[0]
+                errors.append(error)
+        errors += self._errors(checks, pending)
+        # The nodes as contiguous arrays of exactly M columns, as a skill grown node by node has them.
+        self.W_e_, self.beta_e_ = W_e[:, : self.n_increments_].copy(), beta_e[: self.n_increments_].copy()
         self.errors_ = np.append(self.errors_, errors)
         return self
 
@@ -325,26 +334,43 @@ class IDMP:
             for k, name in enumerate(names)
         }
 
-    def _error(self, checks: list[tuple], f_grown: dict[str, np.ndarray] | None) -> float:
-        """Stop criterion of Algorithm 1, :math:`e = \\sum |x - x^N|`, of the current state.
+    def _forcings(self, checks: list[tuple], f_grown: dict[str, np.ndarray] | None) -> list[np.ndarray]:
+        """Forcing term of the current state for each of ``checks``' rollouts, at its phases.
 
         ``checks`` holds, per demonstration, ``(style, x, rollout, on_grid)``, ``rollout`` a
         :class:`~idmp.primitive.PreparedRollout` to the demonstration's start, goal, duration and
         start velocity on its times; those on the common phase grid (and uniform, so that the
-        rollout needs the forcing term at its samples only) reuse the forcing term already
-        computed there, the others evaluate the state's.
+        rollout needs the forcing term at its samples only) reuse ``f_grown``, the state's forcing
+        term already computed there (``None`` for the original DMP), the others evaluate the state's.
         """
-        total = 0.0
+        forcings = []
         states = {}
-        for name, x, rollout, on_grid in checks:
+        for name, _, rollout, on_grid in checks:
             if on_grid and rollout.uniform and f_grown is not None:
-                forcing = f_grown[name]
+                forcings.append(f_grown[name])
             else:
                 if name not in states:
                     states[name] = self.at(self.n_increments_, style=name)
-                forcing = states[name].forcing(rollout.s)
-            total += float(np.abs(rollout.positions(forcing) - x).sum())
-        return total
+                forcings.append(states[name].forcing(rollout.s))
+        return forcings
+
+    @staticmethod
+    def _errors(checks: list[tuple], forcings: list[list[np.ndarray]]) -> list[float]:
+        """Stop criterion of Algorithm 1, :math:`e = \\sum |x - x^N|`, of several states.
+
+        ``forcings[j]`` are state ``j``'s forcing terms from :meth:`_forcings`. Each demonstration's
+        rollouts of all the states are integrated together
+        (:meth:`~idmp.primitive.PreparedRollout.positions_many`, the values of one rollout at a
+        time bit for bit).
+        """
+        rolled = [check[2].positions_many([f[i] for f in forcings]) for i, check in enumerate(checks)]
+        errors = []
+        for j in range(len(forcings)):
+            total = 0.0
+            for (_, x, _, _), positions in zip(checks, rolled):
+                total += float(np.abs(positions[j] - x).sum())
+            errors.append(total)
+        return errors
 
     # -- transition states ------------------------------------------------------------------
     def at(self, m: int, style: str | None = None) -> Primitive:

@@ -115,16 +115,56 @@ def integrate_uniform(
     x : ndarray, shape (T, d)
     v : ndarray, shape (T, d), or None
     """
-    num_x, num_v, den, Phi, gamma2, Phi_inv = _foh_filters(float(dt), float(tau), float(K), float(D))
-    w0 = np.stack([x0, v0]) - gamma2[:, None] * u[0][None, :]
-    # States one and two steps before the start, under zero input, give lfilter's initial state.
-    w_m1 = Phi_inv @ w0
-    w_m2 = Phi_inv @ w_m1
+    filters = _foh_filters(float(dt), float(tau), float(K), float(D))
+    num_x, num_v, den = filters[:3]
+    w_m1, w_m2 = _past_states(filters, u[0], x0, v0)
     x = lfilter(num_x, den, u, axis=0, zi=_initial_conditions(den, np.stack([w_m1[0], w_m2[0]])))[0]
     if not velocity:
         return x, None
     v = lfilter(num_v, den, u, axis=0, zi=_initial_conditions(den, np.stack([w_m1[1], w_m2[1]])))[0]
     return x, v
+
+
+def _past_states(filters: tuple, u0: np.ndarray, x0: np.ndarray, v0: np.ndarray) -> tuple[np.ndarray, ...]:
+    """States ``w`` one and two steps before the start under zero input, each (2, d), from which
+    :func:`_initial_conditions` gives lfilter's initial state; ``filters`` from :func:`_foh_filters`."""
+    gamma2, Phi_inv = filters[4], filters[5]
+    w0 = np.stack([x0, v0]) - gamma2[:, None] * u0[None, :]
+    w_m1 = Phi_inv @ w0
+    return w_m1, Phi_inv @ w_m1
+
+
+def integrate_uniform_positions(
+    dt: float, inputs: list[np.ndarray], x0: np.ndarray, v0: np.ndarray, tau: float, K: float, D: float
+) -> list[np.ndarray]:
+    r"""Positions of :func:`integrate_uniform` for several inputs from the same start, in one filter pass.
+
+    The columns of all inputs are filtered side by side by one :func:`scipy.signal.lfilter` call
+    (it filters every column on its own), each from the initial state :func:`integrate_uniform`
+    gives it, so every result equals ``integrate_uniform(dt, u, x0, v0, tau, K, D,
+    velocity=False)[0]`` bit for bit; only the per-call overhead is shared.
+
+    Parameters
+    ----------
+    dt, x0, v0, tau, K, D
+        As for :func:`integrate_uniform`.
+    inputs : list of ndarray, each (T, d)
+        Inputs :math:`u` at every sample.
+
+    Returns
+    -------
+    list of ndarray, each (T, d)
+        Positions, one per input.
+    """
+    filters = _foh_filters(float(dt), float(tau), float(K), float(D))
+    num_x, den = filters[0], filters[2]
+    zi = []
+    for u in inputs:
+        w_m1, w_m2 = _past_states(filters, u[0], x0, v0)
+        zi.append(_initial_conditions(den, np.stack([w_m1[0], w_m2[0]])))
+    x = lfilter(num_x, den, np.concatenate(inputs, axis=1), axis=0, zi=np.concatenate(zi, axis=1))[0]
+    d = x0.size
+    return [x[:, i * d : (i + 1) * d] for i in range(len(inputs))]
 
 
 def is_uniform(t: np.ndarray) -> bool:

@@ -20,7 +20,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from . import persistence, scaling
-from .integrate import input_grid, integrate_on_grid
+from .integrate import input_grid, integrate_on_grid, integrate_uniform_positions
 from .phase import phase
 from .validation import check_point, check_positive, check_time
 
@@ -183,6 +183,15 @@ class PreparedRollout:
     def positions(self, f: np.ndarray) -> np.ndarray:
         """Positions at :attr:`t`, shape (T, d), for the forcing term ``f`` at the phases :attr:`s`."""
         return self._integrate(self.input(f), velocity=False)[0]
+
+    def positions_many(self, forcings: list[np.ndarray]) -> list[np.ndarray]:
+        """:meth:`positions` for several forcing terms, the same values bit for bit; on a uniform
+        ``t`` they are integrated together (:func:`~idmp.integrate.integrate_uniform_positions`)."""
+        if not self.uniform or len(forcings) < 2:
+            return [self.positions(f) for f in forcings]
+        dt = self.t[1] - self.t[0]  # as integrate_on_grid takes it (t has at least 3 samples)
+        inputs = [self.input(f) for f in forcings]
+        return integrate_uniform_positions(dt, inputs, self.x0, self.v0, self.tau, self.K, self.D)
 
     def derivatives(self, f: np.ndarray, f_at_t: np.ndarray | None = None):
         """``(x, xd, xdd)`` at :attr:`t` for the forcing term ``f`` at the phases :attr:`s`.

@@ -222,6 +222,24 @@ def test_a_prepared_rollout_is_the_rollout_bit_for_bit(scaling):
             assert_array_equal(mine, public)
 
 
+def test_rollouts_integrated_together_are_each_rollout_bit_for_bit():
+    # IDMP growth without a tolerance integrates the stop-criterion rollouts of all its states in
+    # one filter pass; every one must be what rolling it out alone gives.
+    t, x = curve()
+    dmp = DMP(12).fit(t, x)
+    rng = np.random.default_rng(4)
+    forcings = [dmp.forcing(phase(t, t[-1], dmp.o)) * (1.0 + 0.1 * rng.standard_normal()) for _ in range(5)]
+    irregular = np.sort(np.concatenate([t[:150], t[150::3]]))
+    for times in (t, irregular):
+        plan = PreparedRollout(dmp, times, x0=x[0] + 0.01, g=x[-1] - 0.02, tau=1.7, xd0=np.array([0.1, -0.2]))
+        fs = forcings if plan.uniform else [dmp.forcing(plan.s) * (1.0 + 0.1 * k) for k in range(5)]
+        together = plan.positions_many(fs)
+        assert len(together) == 5
+        for f, x_k in zip(fs, together):
+            assert_array_equal(x_k, plan.positions(f))
+    assert plan.positions_many([]) == []
+
+
 def test_position_only_integration_skips_the_velocity_filter_and_nothing_else():
     u = np.random.default_rng(0).standard_normal((200, 2))
     x, v = integrate_uniform(0.01, u, np.array([0.1, 0.2]), np.array([0.0, 1.0]), 1.5, 156.25, 25.0)

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
+from idmp import greville
 from idmp.greville import LstsqAppend, lstsq_append, pinv_append
 
 EPS = np.finfo(float).eps
@@ -405,6 +406,30 @@ def test_bad_rcond(rcond):
 def test_lstsq_append_bad_arguments(W, Y, match):
     with pytest.raises(ValueError, match=match):
         lstsq_append(_A, _Ap, W, Y, _a)
+
+
+@pytest.mark.parametrize("dtype", [float, complex])
+@pytest.mark.parametrize("k_span, k_ind", [(0, 3), (1, 3), (3, 0), (2, 0)])
+def test_lstsq_append_takes_c_plus_by_qr_as_the_svd_of_c_gives_it(dtype, k_span, k_ind):
+    # lstsq_append applies c^+ through a QR of [c | Y] and the SVD of its small factor R; the rank
+    # decision and the weights must be those of the pseudo-inverse from the SVD of c (pinv_append,
+    # and the SVD route's c^+ applied to Y).
+    rng = np.random.default_rng(21 + k_span + 5 * k_ind)
+    A = rng.standard_normal((60, 5)).astype(dtype)
+    if dtype is complex:
+        A = A + 1j * rng.standard_normal((60, 5))
+    A_pinv = np.linalg.pinv(A)
+    a = new_block(rng, A, k_span, k_ind).astype(dtype)
+    Y = rng.standard_normal((60, 2)).astype(dtype)
+    W = lstsq_append(A, A_pinv, A_pinv @ Y, Y, a)
+    M = np.hstack([A, a])
+    assert_rel(W, pinv_append(A, A_pinv, a)[0] @ Y, rtol=1e-10)
+    assert_rel(W, np.linalg.lstsq(M, Y, rcond=None)[0], rtol=1e-10)
+    d, c, tol = greville._projection(A, A_pinv, a, None)
+    cY, _, r = greville._pinv_times(c, Y, tol)
+    c_pinv = greville._svd_terms(d, c, tol)[0]
+    assert r == k_ind == np.linalg.matrix_rank(c, tol=tol)  # the spanned columns leave c no rank
+    assert_rel(cY, c_pinv @ Y, rtol=1e-10)
 
 
 def test_a_prepared_solver_is_lstsq_append_bit_for_bit_for_every_block():

@@ -68,6 +68,26 @@ def test_growth_reduces_the_error_and_follows_algorithm_1(demo):
     assert_allclose(stopped.errors_, skill.errors_[: stopped.n_increments_ + 1])
 
 
+def test_growth_without_a_tolerance_is_growth_with_one_never_reached_bit_for_bit(demo):
+    # Without a tolerance no stop decision waits for the errors, and growth rolls all states out
+    # together after the updates; with one, a state at a time. Both must give the same skill.
+    t, x, dmp = demo
+    x_new = target_with_bump(t, x)
+    free = IDMP(dmp, max_increments=15).fit(t, x_new)
+    stopping = IDMP(dmp, max_increments=15, tol=1e-300).fit(t, x_new)
+    assert stopping.n_increments_ == free.n_increments_ == 15
+    assert_array_equal(stopping.errors_, free.errors_)
+    for m in (1, 8, 15):
+        assert_array_equal(stopping.at(m).theta_U, free.at(m).theta_U)
+    # Continued growth appends to the errors and nodes of the first call.
+    free.fit(t, x)
+    stopping.fit(t, x)
+    assert free.n_increments_ == 30 and free.errors_.shape == (31,)
+    assert_array_equal(stopping.errors_, free.errors_)
+    assert_array_equal(stopping.W_e_, free.W_e_)
+    assert free.W_e_.flags.c_contiguous and free.W_e_.shape == (dmp.n_kernels, 30)
+
+
 def test_the_stop_criterion_is_that_of_the_public_rollouts(demo):
     # Growth rolls out with prepared, forcing-free parts and the forcing term on its own grid;
     # errors_ must be what rolling out every transition state gives (to round-off: growth builds

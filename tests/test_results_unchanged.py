@@ -1,6 +1,11 @@
-"""The redesign of the pipeline's house changed no result: ``scores.csv`` of the ``quick``, ``letters``
-and ``obstacle`` experiments equals, value for value, the tables written by commit e677912 (the last
-commit before it), kept in ``tests/baseline/``."""
+"""No change of the code moves a result unnoticed: ``scores.csv`` of the ``quick``, ``letters`` and
+``obstacle`` experiments equals, value for value, the tables kept in ``tests/baseline/``.
+
+They were written by e677912 (before the house redesign, which reproduced them exactly) and re-measured
+twice, each time on purpose and said so in the commit: when align's idle trim kept the goal (629d23a;
+every result moved), and when IDMP growth took c+Y from a QR of [c | Y] instead of the SVD of c (the
+same singular values and rank decision; values moved by at most 1.8e-7 relative in obstacle, 1.3e-10 in
+letters, 1.3e-11 in quick)."""
 
 from __future__ import annotations
 
