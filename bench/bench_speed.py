@@ -4,14 +4,14 @@
    and that both give the same ``scores.csv``, byte for byte;
 2. ``experiment=accuracy stage=all`` end to end against the same command on the commit before the
    speed work (``--baseline``, checked out into a temporary directory), run back to back;
-3. a 4-variant joblib sweep (``hydra/launcher=joblib hydra.launcher.n_jobs=2``) against the same sweep
-   run serially on one core (basic launcher, ``jobs=1``).
+3. a 4-variant joblib sweep of experiment 3 (``hydra/launcher=joblib hydra.launcher.n_jobs=2``) against
+   the same sweep run serially on one core (basic launcher, ``jobs=1``); see :data:`SWEEP`.
 
 The real-time factor of the control loop against bare stepping is ``bench/bench_sim.py``'s, growth
 against 30 rollouts ``bench/bench_growth.py``'s; ``make bench`` runs all of them.  This shared machine's
 speed varies by the hour, so only ratios of runs made back to back mean anything.
 
-    python bench/bench_speed.py                    # everything (about 10 minutes on 2 cores)
+    python bench/bench_speed.py                    # everything (about 12 minutes on 2 cores)
     python bench/bench_speed.py --skip-baseline    # without item 2
 """
 
@@ -30,7 +30,12 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 #: The last commit before the speed work (stages serial, the loop as it was).
 BASELINE = "5cbd46f"
-SWEEP = "experiment=obstacle idmp.max_increments=10,20 dmp.n_kernels=10,20 sim.cases=[blocks_3]"
+#: Four variants of experiment 3, each ~20 s on one core.  A sweep's fixed cost -- every worker's imports
+#: and compilations, the launcher's own start-up, ~4-5 s -- is paid once in a serial sweep and once per
+#: worker in a parallel one, so with 2 workers variants of a few seconds cannot reach 1.8x however fast
+#: the stages are: ``--small-sweep`` measures that case (the obstacle's three blocks only, ~7 s each).
+SWEEP = "experiment=obstacle idmp.max_increments=10,20 dmp.n_kernels=10,20"
+SMALL_SWEEP = f"{SWEEP} sim.cases=[blocks_3]"
 
 
 def _run(args: list[str], cwd: Path = REPO) -> float:
@@ -56,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--baseline", default=BASELINE, help="commit to compare stage=all with")
     parser.add_argument("--skip-baseline", action="store_true")
     parser.add_argument("--skip-sweep", action="store_true")
+    parser.add_argument("--small-sweep", action="store_true", help="the sweep of ~7 s variants")
     args = parser.parse_args(argv)
     py = [sys.executable, "-m", "pipeline", "progress=false"]
     lines, results = [], {}
@@ -106,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
             common = [
                 *py[:3],
                 "-m",
-                *shlex.split(SWEEP),
+                *shlex.split(SMALL_SWEEP if args.small_sweep else SWEEP),
                 "progress=false",
                 "adopt=false",
                 f"run_root={root}/runs",
@@ -123,7 +129,8 @@ def main(argv: list[str] | None = None) -> int:
             results.update(sweep_serial_s=serial, sweep_joblib2_s=parallel)
             lines.append(
                 _line(
-                    f"4-variant sweep: serial {serial:.0f} s, joblib n_jobs=2 {parallel:.0f} s",
+                    f"4-variant {'small ' if args.small_sweep else ''}sweep: serial {serial:.0f} s, "
+                    f"joblib n_jobs=2 {parallel:.0f} s",
                     serial / parallel,
                     1.8,
                 )

@@ -17,11 +17,13 @@ from __future__ import annotations
 import hydra
 from omegaconf import DictConfig
 
-from pipeline import app
-
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> None:
+    # Imported here, not at the top: in a sweep with a parallel launcher this process only composes
+    # and dispatches the variants, and the application's imports (~1 s) are its workers' to pay.
+    from pipeline import app
+
     app.main(cfg)
 
 
