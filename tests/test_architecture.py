@@ -17,7 +17,10 @@ from tests.conftest import PY, REPO, env
 PACKAGES = ("idmp", "pipeline")
 MAX_LINES = 500
 #: Function-local imports of the project's own modules that are there on purpose: (file, module).
-LOCAL_IMPORTS_ALLOWED: set[tuple[str, str]] = set()
+LOCAL_IMPORTS_ALLOWED: set[tuple[str, str]] = {
+    # a parallel launcher's process only dispatches variants: the application is its workers' import
+    ("pipeline/__main__.py", "pipeline"),
+}
 
 
 def _sources() -> list[Path]:
