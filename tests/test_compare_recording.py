@@ -14,6 +14,8 @@ from pipeline import compare
 from pipeline.compare_recording import COMPARE_RRD, OPENING_TIMELINE, ROOT, SUMMARY
 from pipeline.contracts import rollouts
 from pipeline.contracts.scores import CHARTED
+from tests._rrd_helpers import blueprint as _blueprint
+from tests._rrd_helpers import views as _views
 from tests.conftest import Pipeline, small_overrides
 
 pytestmark = pytest.mark.slow
@@ -21,25 +23,6 @@ pytestmark = pytest.mark.slow
 INCREMENTS = (1, 3)
 KERNELS = (5, 10)
 CASES = ("Angle", "A")
-
-
-def _blueprint(path: Path) -> dict[str, dict]:
-    """blueprint entity -> its components (last value of each), from the saved default blueprint."""
-    reader = rrc.RrdReader(path)
-    (store,) = reader.blueprints()
-    out: dict[str, dict] = {}
-    for chunk in reader.stream(store=store).collect().stream():
-        for k, v in chunk.to_record_batch().to_pydict().items():
-            if ":" in k:  # the last row; a one-instance component as its value
-                last = v[-1]
-                out.setdefault(chunk.entity_path, {})[k] = last[0] if len(last) == 1 else last
-    return out
-
-
-def _views(bp: dict[str, dict]) -> list[tuple[str, str, str]]:
-    """(class, name, origin) of every view."""
-    keys = ("ViewBlueprint:class_identifier", "ViewBlueprint:display_name", "ViewBlueprint:space_origin")
-    return [tuple(c.get(k, "") for k in keys) for c in bp.values() if keys[0] in c]  # type: ignore[misc]
 
 
 @pytest.fixture(scope="module")

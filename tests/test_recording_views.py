@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rerun as rr
-import rerun.chunk as rrc
 from omegaconf import OmegaConf
 
 from pipeline.contracts import demos as demos_contract
@@ -20,44 +19,12 @@ from pipeline.logs.reader import read_log
 from pipeline.recording import OPENING_TIMELINE, PEN_AXIS, PEN_FRAMES, decimated
 from pipeline.segment import segment
 from pipeline.stages import ingest
+from tests._rrd_helpers import blueprint as _blueprint
+from tests._rrd_helpers import chunks as _chunks
+from tests._rrd_helpers import views as _views
 
 #: The quantity entities of a sim case (``/sim/<case>/<quantity>/<controller>``) and their view's unit.
 UNITS = {"_rad": "(rad)", "_mm": "(mm)", "_Nm": "(N m)", "_N": "(N)"}
-
-
-def _chunks(path: Path) -> dict[str, list[tuple[bool, tuple[str, ...], dict]]]:
-    """entity -> [(static, timelines, columns as lists)] of the recording."""
-    out: dict[str, list] = {}
-    for chunk in rrc.RrdReader(path).stream().collect().stream():
-        batch = chunk.to_record_batch().to_pydict()
-        out.setdefault(chunk.entity_path, []).append((chunk.is_static, tuple(chunk.timeline_names), batch))
-    return out
-
-
-def _blueprint(path: Path) -> dict[str, dict]:
-    """blueprint entity -> its components (last value of each), from the saved default blueprint."""
-    reader = rrc.RrdReader(path)
-    (store,) = reader.blueprints()
-    out: dict[str, dict] = {}
-    for chunk in reader.stream(store=store).collect().stream():
-        for k, v in chunk.to_record_batch().to_pydict().items():
-            if ":" in k:  # the last row; a one-instance component as its value
-                last = v[-1]
-                out.setdefault(chunk.entity_path, {})[k] = last[0] if len(last) == 1 else last
-    return out
-
-
-def _views(bp: dict[str, dict]) -> list[tuple[str, str, str]]:
-    """(class, name, origin) of every view."""
-    return [
-        (
-            c["ViewBlueprint:class_identifier"],
-            c.get("ViewBlueprint:display_name", ""),
-            c["ViewBlueprint:space_origin"],
-        )
-        for c in bp.values()
-        if "ViewBlueprint:class_identifier" in c
-    ]
 
 
 def _has(chunks: list, column: str) -> bool:
