@@ -111,7 +111,9 @@ def _log_networks(rec: rr.RecordingStream, entries: list[runs.RunEntry], stage_r
     while it runs: the size grows from skill to skill, and that is what is drawn."""
     for c, sizes in _networks(entries).items():
         entity = f"{stage_root}/network/{c}"
-        rec.log(entity, rr.SeriesLines(colors=[colour(c)], names=[f"{c} centres"]), static=True)
+        style = {"colors": [colour(c)], "names": [f"{c} centres"]}
+        # points as well as lines: a run of one trajectory is a single value
+        rec.log(entity, rr.SeriesLines(**style), rr.SeriesPoints(**style, marker_sizes=[4.0]), static=True)
         log_series(rec, entity, "skill", np.arange(len(sizes)), np.asarray(sizes, float), also_time=True)
 
 
@@ -202,5 +204,5 @@ def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | 
         )
     if _networks(entries):
         title = "network size (centres) after each executed trajectory (on time: run k at k s)"
-        tabs.insert(0, rrb.TimeSeriesView(origin=f"{stage_root}/network", name=title))
+        tabs.append(rrb.TimeSeriesView(origin=f"{stage_root}/network", name=title))
     return rrb.Tabs(*tabs, name="sim") if tabs else rrb.Spatial3DView(origin=stage_root, name="sim")

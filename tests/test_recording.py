@@ -70,8 +70,9 @@ def test_entities_and_lengths(finished_run: Path) -> None:
     # (also on `time`, increment m at m s, so the tab shows them on the timeline the viewer opens on)
     assert s["/idmp/Angle/rollout"][0] == 4 + 1 and s["/idmp/Angle/rollout"][2] == ("increment", "time")
     assert s["/idmp/errors/A/error"][0] == 4 + 1 and s["/idmp/errors/A/error"][2] == ("increment", "time")
-    # sim: one entity per quantity and controller (every 10th sample), the obstacle-free plan static
-    assert s["/sim/Angle/plan"][1] and s["/sim/Angle/tracking_error_mm/pd"][2] == ("time",)
+    # sim: one entity per quantity (a series per controller), the obstacle-free plan static
+    assert s["/sim/Angle/plan"][1] and s["/sim/Angle/tracking_error_mm"][2] == ("time",)
+    assert s["/idmp/errors_log10/A/error"][2] == ("increment", "time")
     assert s["/score/charts/mse_mm2/Angle/idmp"][:2] == (1, True)
     assert s["/score/tables/mse_mm2"][:2] == (1, True) and s["/score/table"][:2] == (1, True)
     assert not any("fit_s" in e for e in s)  # wall-clock values stay out of the recording

@@ -43,7 +43,15 @@ from pipeline.model_factory import make, rollout_to
 from pipeline.parallel import map_ordered
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress, shown
-from pipeline.recording import REFERENCE, colour, log_path, log_series, log_strips_over, spatial3d_per_group
+from pipeline.recording import (
+    REFERENCE,
+    colour,
+    log_path,
+    log_series,
+    log_strips_over,
+    shade,
+    spatial3d_per_group,
+)
 
 log = logging.getLogger(__name__)
 
@@ -278,13 +286,16 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     ``/idmp/<case>/dmp_equal_params`` for experiment 1; ``/idmp/interpolate/<a>_<b>/<alpha>`` style
     blends (30) for experiment 2.  Placements other than ``time`` suffix the entity
     (``rollout_random``)."""
-    for r in rollouts.load(stage_dir):
+    found = rollouts.load(stage_dir)
+    # the error plots hold every case: each in a shade of its method's colour, so cases are told apart
+    cases = list(dict.fromkeys(r.case for r in found if r.grown))
+    for r in found:
         root = f"{ROOT}/{r.case}"
         if not r.grown:
             log_path(rec, f"{root}/{r.label}", r.y, colour(r.label))
             continue
         suffix = placement_suffix(r.placement)
-        rgb = colour(r.label)
+        rgb = shade(colour(r.label), 0.6 * cases.index(r.case) / max(len(cases) - 1, 1))
         log_path(rec, f"{root}/target", r.target, REFERENCE)
         rollout, error = f"{root}/rollout{suffix}", f"{ERROR_ROOT}/{r.case}/error{suffix}"
         rec.log(rollout, rr.LineStrips3D.from_fields(colors=[rgb]), static=True)
