@@ -63,8 +63,9 @@ PALETTE: tuple[tuple[int, int, int], ...] = (
     (188, 189, 34),
     (23, 190, 207),
 )
-#: Line widths (scene units, metres) of the grown skill's rollout and the others'.
-RADII = {Method.idmp: 0.0012, "other": 0.0006}
+#: Line radii of the grown skill's rollout and the others', in screen points (rerun reads a negative
+#: radius as UI points): scene units would draw a 3 cm letter and a 1 m obstacle path alike badly.
+RADII = {Method.idmp: -2.0, "other": -1.0}
 
 
 @dataclass(frozen=True)
