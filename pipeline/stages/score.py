@@ -184,18 +184,18 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
 
 
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
-    """The table, then one bar chart per charted metric (one unit each; the metric names its unit)."""
+    """The tables beside the bar charts, one charted metric per sub-tab (one unit each, named in the
+    metric), so that each chart has the height its legend of case / method names needs."""
     rows = scores.read(stage_dir / scores.SCORES) if (stage_dir / scores.SCORES).exists() else []
     charted = [m for m in CHARTED if any(r.metric == m for r in rows)]
     metrics = list(dict.fromkeys(r.metric for r in rows))
-    return rrb.Vertical(
+    return rrb.Horizontal(
         rrb.Tabs(
             rrb.TextDocumentView(origin=f"{ROOT}/table", name="scores (every metric; units in the names)"),
             *[rrb.TextDocumentView(origin=f"{ROOT}/tables/{m}", name=m) for m in metrics],
         ),
-        rrb.Horizontal(
+        rrb.Tabs(
             *[rrb.BarChartView(origin=f"{ROOT}/charts/{m}", name=f"{m}: case / method") for m in charted]
         ),
         name="score",
-        row_shares=[2, 1],
     )
