@@ -95,6 +95,29 @@ def top_down(points: np.ndarray) -> rrb.archetypes.EyeControls3D:
     )
 
 
+#: Where an oblique camera looks from, relative to the scene's centre, per its extent: in front
+#: (-y), to the right (+x) and above (+z), so that a path over obstacles is seen with its heights.
+OBLIQUE = np.array([0.5, -1.0, 0.6])
+
+
+def framing(points: np.ndarray) -> rrb.archetypes.EyeControls3D:
+    """A 3-D camera framed on ``points``: :func:`top_down` for planar ones, else an oblique view of
+    their centre from :data:`OBLIQUE`, ``+z`` up (the viewer's own default frames its whole scene,
+    which for a growing rollout is often a part of it)."""
+    if is_planar(points):
+        return top_down(points)
+    lo, hi = _extent(points)
+    centre = (lo + hi) / 2
+    extent = float(max(np.max(hi - lo), 1e-3))
+    position = centre + 1.8 * extent * OBLIQUE / np.linalg.norm(OBLIQUE)
+    return rrb.archetypes.EyeControls3D(
+        kind=rrb.components.Eye3DKind.Orbital,
+        position=[float(v) for v in position],
+        look_target=[float(v) for v in centre],
+        eye_up=[0.0, 0.0, 1.0],
+    )
+
+
 def is_planar(points: np.ndarray) -> bool:
     """Positions in (about) the z = 0 plane: 2-D skills, or 3-D ones whose z spans under 5 % of their
     extent in x and y (a pen pressed on the writing plane)."""
@@ -106,10 +129,11 @@ def is_planar(points: np.ndarray) -> bool:
 
 
 def spatial3d(origin: str, name: str, paths: Sequence[np.ndarray]) -> rrb.Spatial3DView:
-    """A 3-D view of ``origin``; seen from above when every path lies in the z = 0 plane."""
+    """A 3-D view of ``origin`` framed on ``paths`` (:func:`framing`): seen from above when every path
+    lies in the z = 0 plane, obliquely otherwise."""
     pts = [as3d(p) for p in paths if len(p)]
-    planar = bool(pts) and all(is_planar(p) for p in paths if len(p))
-    eye = top_down(np.vstack(pts)) if planar else None
+    planar = bool(pts) and all(is_planar(p) for p in pts)
+    eye = None if not pts else top_down(np.vstack(pts)) if planar else framing(np.vstack(pts))
     return rrb.Spatial3DView(origin=origin, name=name, eye_controls=eye)
 
 
@@ -357,6 +381,7 @@ __all__ = [
     "spatial3d",
     "spatial3d_per_group",
     "top_down",
+    "framing",
     "RECORDING",
     "Part",
     "as3d",

@@ -19,6 +19,7 @@ from pipeline.obstacle_geometry import OBSTACLE
 from pipeline.recording import (
     REFERENCE,
     colour,
+    framing,
     log_path,
     log_series,
     log_task_frame,
@@ -185,12 +186,11 @@ def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | 
     tabs = []
     for case in cases:
         root = f"{stage_root}/{case}"
+        first = next(e.file for e in entries if e.case == case)
+        plan = runs.load_view(stage_dir / first, every)["x_plan"]
         eye = None
-        if case not in obstacle:  # plane runs: the writing plane seen from above
-            plan = runs.load_view(stage_dir / next(e.file for e in entries if e.case == case), every)[
-                "x_plan"
-            ]
-            eye = top_down(plan[:, :2]) if len(plan) else None
+        if len(plan):  # plane runs: the writing plane seen from above; obstacle runs obliquely
+            eye = framing(plan) if case in obstacle else top_down(plan[:, :2])
         series = [
             rrb.TimeSeriesView(origin=f"{root}/{joint_entity(j)}", name=f"joint {j} error vs envelope (rad)")
             for j in range(n_joints)

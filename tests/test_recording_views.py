@@ -168,8 +168,13 @@ def test_obstacle_boxes_and_tracking_error(tmp_path: Path) -> None:
     (err,) = [b for s, _, b in chunks["/sim/blocks_2_t4/tracking_error_mm"] if not s]
     assert len(err["Scalars:scalars"]) == 50 and all(len(row) == 2 for row in err["Scalars:scalars"])
     assert np.allclose(np.ravel(err["Scalars:scalars"]), np.sqrt(3) * 1.0)
-    # the obstacle run is a 3-D scene: not forced to a top view
-    assert not any(k.endswith("/EyeControls3D") for k in _blueprint(path))
+    # the obstacle run is a 3-D scene: framed on the plan obliquely from above and in front, z up
+    (eye,) = [c for k, c in _blueprint(path).items() if k.endswith("/EyeControls3D")]
+    position, target = np.ravel(eye["EyeControls3D:position"]), np.ravel(eye["EyeControls3D:look_target"])
+    plan = runs.load_view(stage_dir / runs.run_file("blocks_2_t4", "pd"), 10)["x_plan"]
+    np.testing.assert_allclose(target, (plan.min(axis=0) + plan.max(axis=0)) / 2, atol=1e-6)
+    assert position[2] > target[2] and position[1] < target[1] and not np.allclose(position[:2], target[:2])
+    np.testing.assert_allclose(np.ravel(eye["EyeControls3D:eye_up"]), [0, 0, 1])
 
 
 def test_plane_runs_are_seen_from_above(tmp_path: Path) -> None:
