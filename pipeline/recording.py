@@ -181,7 +181,7 @@ def log_trace(
     label: str | None = None,
 ) -> None:
     """A trajectory: the moving point over timeline ``time`` plus its whole path as a static strip, both
-    at most :data:`MAX_POINTS` samples; ``label`` is drawn beside the path (3-D views have no legend)."""
+    at most :data:`MAX_POINTS` samples; ``label`` names the path on hover (3-D views have no legend)."""
     t = np.asarray(t, dtype=float)
     p = as3d(x)
     keep = decimated(len(t))
@@ -193,11 +193,12 @@ def log_trace(
         indexes=[rr.TimeColumn("time", duration=t)],
         columns=rr.Points3D.columns(positions=p),
     )
-    log_path(rec, f"{entity}/path", p, rgb, label)
+    # on hover: many demonstrations of one shape would stack their labels at its centre
+    log_path(rec, f"{entity}/path", p, rgb, label, show_label=False)
 
 
 #: Pen frames drawn along a demonstration, and the length of their axes (m).
-PEN_FRAMES, PEN_AXIS = 20, 0.005
+PEN_FRAMES, PEN_AXIS = 10, 0.003
 
 
 def log_pen_frames(rec: rr.RecordingStream, entity: str, x: np.ndarray, quaternion: np.ndarray) -> None:
@@ -207,7 +208,8 @@ def log_pen_frames(rec: rr.RecordingStream, entity: str, x: np.ndarray, quaterni
     origins = np.repeat(as3d(x)[keep], 3, axis=0)
     vectors = axes.transpose(0, 2, 1).reshape(-1, 3)  # the columns: each frame's x, y and z axis
     colors = np.tile([[220, 50, 50], [50, 170, 50], [50, 90, 220]], (len(keep), 1))
-    rec.log(entity, rr.Arrows3D(origins=origins, vectors=vectors, colors=colors), static=True)
+    arrows = rr.Arrows3D(origins=origins, vectors=vectors, colors=colors, radii=[-0.75])  # thin: UI points
+    rec.log(entity, arrows, static=True)
 
 
 def log_path(
@@ -264,7 +266,6 @@ def log_writing_plane(rec: rr.RecordingStream, entity: str, points: np.ndarray, 
             centers=[centre],
             half_sizes=[half],
             colors=[PLANE_RGBA],
-            labels=["writing plane"],
             fill_mode=rr.components.FillMode.Solid,
         ),
         static=True,

@@ -61,6 +61,7 @@ def log_obstacle(rec: rr.RecordingStream, entity: str, n_blocks: int) -> None:
             centers=[b.center for b in boxes],
             half_sizes=[b.half_extents for b in boxes],
             labels=[b.name for b in boxes],
+            show_labels=False,  # on hover: grey on grey, they hid the path
             colors=[(160, 160, 160)] * len(boxes),
             fill_mode=rr.components.FillMode.Solid,
         ),
@@ -174,9 +175,18 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig, stage_root
         _series(rec, f"{root}/contact_force_N", t, forces)
 
 
+def _seconds(start: float, end: float) -> rrb.TimeRange:
+    """The range ``[start, end]`` seconds of timeline ``time``."""
+    return rrb.TimeRange(
+        start=rrb.TimeRangeBoundary.absolute(seconds=start), end=rrb.TimeRangeBoundary.absolute(seconds=end)
+    )
+
+
 def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | rrb.View:
     """One sub-tab per executed trajectory (one case at a time): the 3-D plan, executions and obstacle
-    (seen from above on the writing plane), and one time-series view per quantity, named with its unit."""
+    (seen from above on the writing plane) beside one time-series view per quantity, named with its unit
+    and spanning the run: the joints' errors in one set of tabs, tracking error, torques and contact
+    force in another, so that two plots are seen at a time at a size their legends leave readable."""
     entries = runs.load_summary(stage_dir)[1]
     cases = list(dict.fromkeys(e.case for e in entries))
     with_samples = [e for e in entries if e.samples]
@@ -186,19 +196,28 @@ def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | 
     tabs = []
     for case in cases:
         root = f"{stage_root}/{case}"
-        first = next(e.file for e in entries if e.case == case)
-        plan = runs.load_view(stage_dir / first, every)["x_plan"]
+        first = runs.load_view(stage_dir / next(e.file for e in entries if e.case == case), every)
+        plan = first["x_plan"]
         eye = None
         if len(plan):  # plane runs: the writing plane seen from above; obstacle runs obliquely
             eye = framing(plan) if case in obstacle else top_down(plan[:, :2])
-        series = [
-            rrb.TimeSeriesView(origin=f"{root}/{joint_entity(j)}", name=f"joint {j} error vs envelope (rad)")
+        # the x axis spans the run, not the whole `time` timeline (which other tabs' increments extend)
+        span = float(first["t"][-1] - first["t"][0]) if len(first["t"]) else None
+        axis = rrb.TimeAxis(view_range=_seconds(0.0, span)) if span else None
+        joints = [
+            rrb.TimeSeriesView(
+                origin=f"{root}/{joint_entity(j)}", name=f"joint {j} error vs envelope (rad)", axis_x=axis
+            )
             for j in range(n_joints)
-        ] + [rrb.TimeSeriesView(origin=f"{root}/{k}", name=title) for k, title in SERIES_UNITS.items()]
+        ]
+        others = [
+            rrb.TimeSeriesView(origin=f"{root}/{k}", name=title, axis_x=axis)
+            for k, title in SERIES_UNITS.items()
+        ]
         tabs.append(
             rrb.Horizontal(
                 rrb.Spatial3DView(origin=root, name=f"{case}: planned vs executed (m)", eye_controls=eye),
-                rrb.Grid(*series),
+                rrb.Vertical(rrb.Tabs(*joints), rrb.Tabs(*others)),
                 name=case,
             )
         )

@@ -325,7 +325,7 @@ def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
         rrb.Vertical(
             rrb.TimeSeriesView(
                 origin=ERROR_ROOT,
-                name="idmp stop criterion e (m) per increment (on time: increment m at m s)",
+                name="stop criterion e = sum |x - x^N| over the samples (m), per increment (m at m s)",
             ),
             rrb.TimeSeriesView(origin=LOG10_ERROR_ROOT, name="log10 of the stop criterion e (log10 m)"),
         ),
