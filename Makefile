@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench clean screenshots
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -37,3 +37,12 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .pytest_cache
+
+# Every tab of the quick, letters and obstacle runs' recordings in rerun's web viewer (headless Chromium:
+# apt-get install chromium), as docs/figures/viewer_<experiment>_<tab>.png.
+# Fails, after all three, when a tab is blank.
+screenshots: $(STAMP)
+	status=0; for e in quick letters obstacle; do \
+	  $(PY) -m pipeline stage=all experiment=$$e && \
+	  $(PY) -m pipeline.viewer_screenshots runs/$$e/default/recording.rrd --out docs/figures --prefix viewer_$$e \
+	  || status=1; done; exit $$status
