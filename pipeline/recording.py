@@ -17,7 +17,7 @@ from __future__ import annotations
 import logging
 import os
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -250,6 +250,22 @@ def log_task_frame(rec: rr.RecordingStream, entity: str, points: np.ndarray) -> 
     rec.log(entity, rr.TransformAxes3D(axis_length=length), static=True)
 
 
+def grouped(pairs: Iterable[tuple[str, np.ndarray]]) -> dict[str, list[np.ndarray]]:
+    """``(group, path)`` pairs as ``{group: [paths]}``, the groups in the order they first appear."""
+    out: dict[str, list[np.ndarray]] = {}
+    for group, path in pairs:
+        out.setdefault(group, []).append(path)
+    return out
+
+
+def log_task_frames(rec: rr.RecordingStream, root: str, groups: Mapping[str, Sequence[np.ndarray]]) -> None:
+    """:func:`log_task_frame` under each group of paths, ``<root>/<group>/task_frame``: each sub-tab of
+    :func:`spatial3d_per_group` shows the task frame's axes beside its paths."""
+    for group, paths in groups.items():
+        if any(len(p) for p in paths):
+            log_task_frame(rec, f"{root}/{group}/task_frame", np.vstack([as3d(p) for p in paths if len(p)]))
+
+
 #: The writing plane's colour: translucent, so the paths on it stay visible from below and above.
 PLANE_RGBA = (150, 170, 200, 60)
 
@@ -391,6 +407,8 @@ __all__ = [
     "log_strips_over",
     "log_pen_frames",
     "log_task_frame",
+    "log_task_frames",
+    "grouped",
     "log_writing_plane",
     "PLANE_RGBA",
     "log_trace",

@@ -73,6 +73,9 @@ def test_entities_and_lengths(finished_run: Path) -> None:
     # sim: one entity per quantity (a series per controller), the obstacle-free plan static
     assert s["/sim/Angle/plan"][1] and s["/sim/Angle/tracking_error_mm"][2] == ("time",)
     assert s["/idmp/errors_log10/A/error"][2] == ("increment", "time")
+    # the task frame's axes beside the paths of every 3-D view (one per source or case)
+    for root in ("/ingest", "/align", "/dmp", "/idmp", "/sim"):
+        assert s[f"{root}/Angle/task_frame"][1], root
     assert s["/score/charts/mse_mm2/Angle/idmp"][:2] == (1, True)
     assert s["/score/tables/mse_mm2"][:2] == (1, True) and s["/score/table"][:2] == (1, True)
     assert not any("fit_s" in e for e in s)  # wall-clock values stay out of the recording

@@ -15,7 +15,6 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-import numpy as np
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
@@ -26,7 +25,7 @@ from pipeline.contracts.plan import Kind, Plan, Task, demo_id
 from pipeline.contracts.stage import StageContext
 from pipeline.errors import DataError
 from pipeline.progress import progress
-from pipeline.recording import log_trace, spatial3d_per_group
+from pipeline.recording import grouped, log_task_frames, log_trace, spatial3d_per_group
 
 log = logging.getLogger(__name__)
 
@@ -147,7 +146,9 @@ def run(ctx: StageContext) -> list[Path]:
 
 def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     """``/align/<source>/<index>``: the aligned trajectory over timeline ``time``."""
-    for key, demo in plan_contract.load_aligned(stage_dir).items():
+    aligned = plan_contract.load_aligned(stage_dir)
+    log_task_frames(rec, ROOT, grouped((d.source, d.x) for d in aligned.values()))
+    for key, demo in aligned.items():
         log_trace(rec, f"{ROOT}/{key}", demo.t, demo.x, label=f"{demo.source} {demo.index}")
 
 
@@ -158,7 +159,6 @@ def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
         demos = list(plan_contract.load_aligned(stage_dir).values())
     except FileNotFoundError:
         demos = []
-    groups: dict[str, list[np.ndarray]] = {}
-    for d in demos:
-        groups.setdefault(d.source, []).append(d.x)
-    return spatial3d_per_group(ROOT, "align: aligned demonstrations (m)", groups)
+    return spatial3d_per_group(
+        ROOT, "align: aligned demonstrations (m)", grouped((d.source, d.x) for d in demos)
+    )

@@ -38,7 +38,15 @@ from pipeline.contracts.stage import StageContext
 from pipeline.model_factory import make, rollout_to
 from pipeline.preprocess import AlignedDemo
 from pipeline.progress import progress
-from pipeline.recording import REFERENCE, colour, log_path, log_series, log_trace, spatial3d_per_group
+from pipeline.recording import (
+    REFERENCE,
+    colour,
+    log_path,
+    log_series,
+    log_task_frames,
+    log_trace,
+    spatial3d_per_group,
+)
 from pipeline.skills.history import history
 from pipeline.skills.store import SkillRef, SkillStore, StoredVersion
 
@@ -160,7 +168,9 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
         at = np.array([v["increments"] for v in line])
         log_series(rec, f"{ROOT}/lineage/version", "increment", at, versions, also_time=True)
     seen: set[str] = set()
-    for r in rollouts.load(stage_dir):
+    found = rollouts.load(stage_dir)
+    log_task_frames(rec, ROOT, rollouts.targets_by_case(found))
+    for r in found:
         if r.case not in seen:
             seen.add(r.case)
             log_path(rec, f"{ROOT}/{r.case}/demo", r.target, REFERENCE)

@@ -49,6 +49,7 @@ from pipeline.recording import (
     log_path,
     log_series,
     log_strips_over,
+    log_task_frames,
     shade,
     spatial3d_per_group,
 )
@@ -287,6 +288,7 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     blends (30) for experiment 2.  Placements other than ``time`` suffix the entity
     (``rollout_random``)."""
     found = rollouts.load(stage_dir)
+    log_task_frames(rec, ROOT, rollouts.targets_by_case(found))
     # the error plots hold every case: each in a shade of its method's colour, so cases are told apart
     cases = list(dict.fromkeys(r.case for r in found if r.grown))
     for r in found:

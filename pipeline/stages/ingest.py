@@ -12,7 +12,6 @@ import dataclasses
 import logging
 from pathlib import Path
 
-import numpy as np
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
@@ -23,7 +22,7 @@ from pipeline.errors import DataError
 from pipeline.logs.sources import Recording, expand
 from pipeline.progress import progress
 from pipeline.reading import read_recording
-from pipeline.recording import log_pen_frames, log_trace, spatial3d_per_group
+from pipeline.recording import grouped, log_pen_frames, log_task_frames, log_trace, spatial3d_per_group
 
 log = logging.getLogger(__name__)
 
@@ -72,7 +71,9 @@ def run(ctx: StageContext) -> list[Path]:
 def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
     """``/ingest/<source>/<index>``: the raw pen-tip position over timeline ``time``, and the pen's frame
     along it (``.../pen``) where the log has an orientation."""
-    for demo in demos_contract.load(stage_dir):
+    demos = demos_contract.load(stage_dir)
+    log_task_frames(rec, ROOT, grouped((d.source, d.position) for d in demos))
+    for demo in demos:
         entity = f"{ROOT}/{demo.source}/{demo.index}"
         log_trace(rec, entity, demo.t, demo.position, label=f"{demo.source} {demo.index}")
         if demo.orientation is not None:
@@ -83,7 +84,6 @@ def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
     """The raw demonstrations in 3-D (from above when they lie in the z = 0 plane), one sub-tab per
     source when there are several."""
     demos = demos_contract.load(stage_dir) if (stage_dir / demos_contract.DEMOS).exists() else []
-    groups: dict[str, list[np.ndarray]] = {}
-    for d in demos:
-        groups.setdefault(d.source, []).append(d.position)
-    return spatial3d_per_group(ROOT, "ingest: raw pen-tip positions (m)", groups)
+    return spatial3d_per_group(
+        ROOT, "ingest: raw pen-tip positions (m)", grouped((d.source, d.position) for d in demos)
+    )
