@@ -270,13 +270,14 @@ def content(png: Path) -> np.ndarray:
     return rgb[CHROME_TOP : rgb.shape[0] - CHROME_BOTTOM]
 
 
-def blank_reason(png: Path, min_colourful: float = 0.001, min_ink: float = 0.03) -> str | None:
+def blank_reason(png: Path, min_colourful: float = 0.001, min_ink: float = 0.02) -> str | None:
     """Why a screenshot's content area is blank, or None.
 
     Not blank: at least ``min_colourful`` of its pixels are coloured (channels apart by over 60: data,
     which is drawn in colour, where the viewer's own axes, grids and labels are grey), or, for text,
     at least ``min_ink`` of them differ (by over 24 in a channel) from its most common colour.  The
-    views of a recording without data reach neither (``tests/test_viewer_screenshots.py``).
+    views of a recording without data reach neither (at most 0.8 % ink: ``tests/test_viewer_screenshots.py``);
+    a sweep's summary of two small tables, 2.96 %.
     """
     area = content(png).reshape(-1, 3).astype(int)
     colourful = float(np.mean(area.max(axis=1) - area.min(axis=1) > 60))
