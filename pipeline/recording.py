@@ -159,10 +159,10 @@ def as3d(x: np.ndarray) -> np.ndarray:
 
 #: The viewer's budget of points per drawn trajectory: longer ones are decimated evenly (the last point
 #: kept) for the recording only; the artifacts keep every sample.
-MAX_POINTS = 200
+MAX_POINTS = 150
 #: The budget of each of a sequence of whole paths (a rollout at every increment): a sweep of 30
 #: increments of 60 skills is 1,800 paths, so each gets fewer points than a single trajectory.
-MAX_POINTS_PER_STEP = 100
+MAX_POINTS_PER_STEP = 80
 
 
 def decimated(n: int, budget: int = MAX_POINTS) -> np.ndarray:

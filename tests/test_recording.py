@@ -63,9 +63,10 @@ def test_entities_and_lengths(finished_run: Path) -> None:
     drawn = len(decimated(raw["Angle", 0]))
     assert s["/ingest/Angle/0"][0] == drawn and s["/ingest/Angle/0"][2] == ("time",)
     assert s["/ingest/Angle/0/path"][:2] == (1, True)
-    assert s["/align/Angle/0"][0] == 200
+    aligned = len(decimated(200))  # the small config resamples to 200 samples
+    assert s["/align/Angle/0"][0] == aligned
     for method in ("dmp", "dmp_plus"):
-        assert s[f"/dmp/Angle/{method}"][0] == 200 + 1  # and the method's colour, static
+        assert s[f"/dmp/Angle/{method}"][0] == aligned + 1  # and the method's colour, static
     # idmp: the rollout of every transition state m = 0..3 and the error per increment
     # (also on `time`, increment m at m s, so the tab shows them on the timeline the viewer opens on)
     assert s["/idmp/Angle/rollout"][0] == 4 + 1 and s["/idmp/Angle/rollout"][2] == ("increment", "time")

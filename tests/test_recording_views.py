@@ -211,7 +211,7 @@ def test_decimated_keeps_ends_within_budget() -> None:
         idx = decimated(n)
         assert idx[0] == 0 and idx[-1] == n - 1 and len(idx) <= MAX_POINTS + 1
         assert np.all(np.diff(idx) > 0)
-    assert len(decimated(200)) == 200  # short trajectories are drawn whole
+    assert len(decimated(MAX_POINTS - 1)) == MAX_POINTS - 1  # short trajectories are drawn whole
 
 
 @pytest.mark.slow
