@@ -37,7 +37,7 @@ from pipeline import artifacts
 from pipeline.contracts import rollouts, scores
 from pipeline.contracts.rollouts import Method, Rollout
 from pipeline.contracts.scores import CHARTED, Score
-from pipeline.recording import APP_ID, REFERENCE, as3d, is_planar, log_path, log_series, shade, top_down
+from pipeline.recording import APP_ID, REFERENCE, log_path, log_series, planar_eye, shade
 
 log = logging.getLogger(__name__)
 
@@ -196,9 +196,7 @@ def _contents(loaded: Sequence[_Loaded], sub: str) -> list[str]:
 def _rollout_views(loaded: Sequence[_Loaded], cases: Sequence[str]) -> list[rrb.View]:
     views = []
     for case in cases:
-        paths = [r.target for v in loaded for r in _drawn(v) if r.case == case and len(r.target)]
-        planar = bool(paths) and all(is_planar(p) for p in paths)
-        eye = top_down(np.vstack([as3d(p) for p in paths])) if planar else None
+        eye = planar_eye([r.target for v in loaded for r in _drawn(v) if r.case == case])
         views.append(
             rrb.Spatial3DView(
                 origin=ROOT,

@@ -132,9 +132,15 @@ def spatial3d(origin: str, name: str, paths: Sequence[np.ndarray]) -> rrb.Spatia
     """A 3-D view of ``origin`` framed on ``paths`` (:func:`framing`): seen from above when every path
     lies in the z = 0 plane, obliquely otherwise."""
     pts = [as3d(p) for p in paths if len(p)]
-    planar = bool(pts) and all(is_planar(p) for p in pts)
-    eye = None if not pts else top_down(np.vstack(pts)) if planar else framing(np.vstack(pts))
+    eye = planar_eye(pts) or (framing(np.vstack(pts)) if pts else None)
     return rrb.Spatial3DView(origin=origin, name=name, eye_controls=eye)
+
+
+def planar_eye(paths: Sequence[np.ndarray]) -> rrb.archetypes.EyeControls3D | None:
+    """:func:`top_down` on ``paths`` when there are some and every one lies in the z = 0 plane, else
+    None."""
+    pts = [as3d(p) for p in paths if len(p)]
+    return top_down(np.vstack(pts)) if pts and all(is_planar(p) for p in pts) else None
 
 
 def spatial3d_per_group(
@@ -396,6 +402,7 @@ __all__ = [
     "is_planar",
     "shade",
     "spatial3d",
+    "planar_eye",
     "spatial3d_per_group",
     "top_down",
     "framing",
