@@ -337,6 +337,26 @@ def test_nominal_model_differs_by_the_configured_error():
             m.close()
 
 
+def test_plan_terms_are_the_per_sample_terms_bit_for_bit():
+    """``terms`` batches the pybullet calls of a plan; every sample's M, C, G are those of
+    mass_matrix, coriolis_matrix and gravity, exactly (the scores depend on these bits)."""
+    rng = np.random.default_rng(4)
+    q = np.array([0.2, 0.5, -1.2]) + 0.3 * rng.standard_normal((40, 3))
+    qd = rng.standard_normal((40, 3))
+    q[3] = [0.0, -0.0, 0.0]  # signed zeros pass through the closure map unchanged
+    qd[5] = 0.0
+    model = nominal_model(0.2, seed=1)
+    try:
+        M, C, G = model.terms(q, qd)
+        assert M.shape == (40, 3, 3) and C.shape == (40, 3, 3) and G.shape == (40, 3)
+        for i in range(len(q)):
+            assert_array_equal(M[i], model.mass_matrix(q[i]))
+            assert_array_equal(C[i], model.coriolis_matrix(q[i], qd[i]))
+            assert_array_equal(G[i], model.gravity(q[i]))
+    finally:
+        model.close()
+
+
 def _reach(duration=1.5):
     """A short reach on the table (the pen lifts by 1 cm on the way)."""
     t = np.arange(0.0, duration + 5e-4, 1e-3)

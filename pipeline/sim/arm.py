@@ -212,33 +212,30 @@ class RigidBodyModel:
         Called once per plan, before the control loop: the nominal terms of the controller depend on
         ``q_d, q_d'`` only.
         """
-        q = np.atleast_2d(q)
-        qd = np.atleast_2d(qd)
-        st, body, client = self.structure, self.body, self.client
-        # The same pybullet calls and products as mass_matrix, coriolis_matrix and gravity, sample by
-        # sample (so the same bits), with what they share computed once: a sample's tree positions
-        # and the zero velocity and acceleration.
-        zero = st.tree_velocities(np.zeros(self.n))
-        eye = np.eye(self.n)
-
-        def inverse_dynamics(positions: list[float], velocities: list[float]) -> np.ndarray:
-            tau = p.calculateInverseDynamics(body, positions, velocities, zero, physicsClientId=client)
-            return st.S.T @ np.array(tau)
-
-        M, C, G = [], [], []
-        for qi, vi in zip(q, qd):
-            positions = st.tree_positions(qi)
-            mass = np.array(p.calculateMassMatrix(body, positions, physicsClientId=client))
-            M.append(st.S.T @ mass @ st.S)
-            vi = np.asarray(vi, dtype=float)
-            cols = [
-                inverse_dynamics(positions, st.tree_velocities(vi + ek))
-                - inverse_dynamics(positions, st.tree_velocities(vi - ek))
-                for ek in eye
-            ]
-            C.append(np.stack(cols, axis=1) / 4.0)
-            G.append(inverse_dynamics(positions, zero))
-        return np.stack(M), np.stack(C), np.stack(G)
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        qd = np.atleast_2d(np.asarray(qd, dtype=float))
+        st, body, client, n = self.structure, self.body, self.client, self.n
+        # The same pybullet calls as mass_matrix, coriolis_matrix and gravity, and the same bits: S has
+        # one entry 0 or +-1 per row of each joint, so the tree's angles and velocities are exact in any
+        # summation order, and the folds S^T (.) are checked equal to the per-sample ones
+        # (tests/test_sim.py).  Batched, a plan costs its 8 pybullet calls per sample and little else.
+        zero = st.tree_velocities(np.zeros(n))
+        eye = np.eye(n)
+        shifted = np.empty((len(q), 2 * n, n))  # q' + e_k, q' - e_k for each joint k
+        shifted[:, 0::2] = qd[:, None, :] + eye
+        shifted[:, 1::2] = qd[:, None, :] - eye
+        inverse_dynamics, mass_matrix = p.calculateInverseDynamics, p.calculateMassMatrix
+        masses, taus = [], []
+        for positions, velocities in zip((q @ st.S.T).tolist(), (shifted @ st.S.T).tolist()):
+            masses.append(mass_matrix(body, positions, physicsClientId=client))
+            tau = [inverse_dynamics(body, positions, v, zero, physicsClientId=client) for v in velocities]
+            tau.append(inverse_dynamics(body, positions, zero, zero, physicsClientId=client))
+            taus.append(tau)
+        M = st.S.T @ np.array(masses) @ st.S
+        folded = np.array(taus) @ st.S  # (T, 2n + 1, n): S^T tau of each call
+        # polarisation, as coriolis_matrix: the G(q) parts cancel in each difference
+        C = np.stack([folded[:, 2 * k] - folded[:, 2 * k + 1] for k in range(n)], axis=2) / 4.0
+        return M, C, folded[:, 2 * n]
 
 
 def perturbed_urdf(
