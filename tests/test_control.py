@@ -31,7 +31,7 @@ from idmp.control import (
     weight_rate,
 )
 from idmp.control._jit import HAVE_NUMBA
-from idmp.control.controllers import _nn_step, pack_plan_terms
+from idmp.control.controllers import _nn_step, active_features, pack_plan_terms
 from idmp.control.kernels import nn_law, pd_law
 
 
@@ -110,6 +110,34 @@ def test_rbf_adds_centres_only_where_a_trajectory_leaves_the_covered_region():
     d = np.min(np.linalg.norm(new[:, None] - zb[uncovered][None], axis=-1), axis=1)
     assert_allclose(d, 0.0, atol=1e-12)
     assert net.distance_to_centres(zb).max() <= 1.0 + 1e-12
+
+
+def _greedy_centres(z, widths, add_radius, old):
+    """The definition of extend, sample by sample: a sample farther than add_radius (in widths)
+    from every centre so far -- old and new -- becomes a centre."""
+    centres = [c / widths for c in old]
+    added = []
+    for zi in z / widths:
+        if all(((zi - c) ** 2).sum() > add_radius**2 for c in centres):
+            centres.append(zi)
+            added.append(zi * widths)
+    return np.array(added).reshape(-1, len(widths))
+
+
+def test_rbf_extend_is_the_sample_by_sample_greedy_pass():
+    widths = np.array([0.2, 0.3, 0.25])
+    t = np.linspace(0, 6, 700)  # more samples than a block of distances to the old centres
+    net = IncrementalRBF(widths, 1, add_radius=1.1)
+    za = _helix(t)
+    net.extend(za)
+    assert_array_equal(net.centres, _greedy_centres(za, widths, 1.1, []))
+    zb = _helix(t, phase=0.4, offset=0.3) + 0.01 * np.random.default_rng(3).standard_normal((700, 3))
+    old = net.centres.copy()
+    added = net.extend(zb)
+    want = _greedy_centres(zb, widths, 1.1, old)
+    assert added == len(want) > 0
+    assert_array_equal(net.centres, np.vstack([old, want]))
+    assert net.extend(np.empty((0, 3))) == 0
 
 
 def test_rbf_features_match_definition():
@@ -283,6 +311,26 @@ def test_pack_plan_terms_layout():
     P = pack_plan_terms(plan.q, plan.qd, plan.qdd, M, C, G, -np.ones((5, 3)), np.ones((5, 3)))
     assert P.shape == (5, 6 * 3 + 2 * 9)
     assert_allclose(P[2, 9:18].reshape(3, 3), model.M)
+
+
+def test_active_features_list_each_steps_centres_above_the_threshold():
+    """Per step: the centres with S >= s_min in increasing order, their values, then padding (N, 0)."""
+    rng = np.random.default_rng(2)
+    S = rng.random((50, 17)) ** 4
+    S[7] = 0.0  # a step with no active centre
+    S[9, 3] = 0.25  # exactly at the threshold: active
+    idx, val = active_features(S, 0.25)
+    assert idx.shape == val.shape == (50, int((S >= 0.25).sum(axis=1).max()))
+    for k in range(len(S)):
+        j = [i for i in range(S.shape[1]) if S[k, i] >= 0.25]
+        assert_array_equal(idx[k], j + [17] * (idx.shape[1] - len(j)))
+        assert_array_equal(val[k], [S[k, i] for i in j] + [0.0] * (idx.shape[1] - len(j)))
+    idx, val = active_features(S + 0.5, 0.25)  # every centre active everywhere
+    assert_array_equal(idx, np.tile(np.arange(17), (50, 1)))
+    assert_array_equal(val, S + 0.5)
+    idx, val = active_features(np.zeros((4, 5)), 0.1)  # nothing active: one padding column
+    assert_array_equal(idx, np.full((4, 1), 5))
+    assert_array_equal(val, np.zeros((4, 1)))
 
 
 def test_lambda_must_exceed_envelope_rate():

@@ -34,7 +34,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from idmp.control._jit import maybe_njit, specialised
+from idmp.control._jit import HAVE_NUMBA, maybe_njit, specialised
 from idmp.control.envelope import Envelope, barrier_core
 from idmp.control.gains import NNGains
 from idmp.control.kernels import CompiledLaw
@@ -137,20 +137,40 @@ def pack_plan_terms(
     )
 
 
+def _gather_active(S: np.ndarray, s_min: float, idx: np.ndarray, val: np.ndarray) -> None:
+    """Each row's entries ``S >= s_min``, in column order, into the front of that row of ``idx, val``."""
+    T, N = S.shape
+    for k in range(T):
+        m = 0
+        for j in range(N):
+            if S[k, j] >= s_min:
+                idx[k, m] = j
+                val[k, m] = S[k, j]
+                m += 1
+
+
+_gather_active_compiled = maybe_njit(_gather_active) if HAVE_NUMBA else None
+
+
 def active_features(S: np.ndarray, s_min: float) -> tuple[np.ndarray, np.ndarray]:
     """Sparse form of the plan's features: per step the indices and values with ``S >= s_min``.
 
     Returns ``idx`` (T, K) int64 and ``val`` (T, K); rows are padded with index ``N`` (a scratch row
     of the weight store) and value 0, so padding never aliases a real centre.
     """
+    S = np.ascontiguousarray(S, dtype=float)
     T, N = S.shape
     mask = S >= s_min
-    K = max(int(mask.sum(axis=1).max()), 1)
+    count = mask.sum(axis=1)
+    K = max(int(count.max(initial=0)), 1)
     idx = np.full((T, K), N, dtype=np.int64)
     val = np.zeros((T, K))
-    for k in range(T):  # once per plan
-        j = np.flatnonzero(mask[k])
-        idx[k, : len(j)], val[k, : len(j)] = j, S[k, j]
+    if _gather_active_compiled is not None:  # one pass; a lattice's (T, N) is millions of entries
+        _gather_active_compiled(S, float(s_min), idx, val)
+        return idx, val
+    rows, cols = np.nonzero(mask)  # row-major: each row's active centres in increasing order
+    slot = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
+    idx[rows, slot], val[rows, slot] = cols, S[rows, cols]
     return idx, val
 
 

@@ -21,6 +21,13 @@ from numpy.typing import ArrayLike
 
 from idmp.errors import ParameterError
 
+#: Samples per block when distances to every centre are formed at once.
+_BLOCK = 256
+
+
+def _blocks(z: np.ndarray) -> list[np.ndarray]:
+    return [z[i : i + _BLOCK] for i in range(0, len(z), _BLOCK)] or [z]
+
 
 class IncrementalRBF:
     """An RBF network whose centre set only grows.
@@ -80,9 +87,14 @@ class IncrementalRBF:
         """``S(z)``: (..., d) -> (..., N)."""
         z = np.asarray(z, dtype=float) / self.widths
         c = self.centres / self.widths
-        # |z - c|^2 expanded, so a (T, N) plan needs (T, N) memory, not (T, N, d)
-        d2 = (z**2).sum(-1)[..., None] - 2.0 * z @ c.T + (c**2).sum(-1)
-        return np.exp(-0.5 * np.maximum(d2, 0.0))
+        # |z - c|^2 expanded, so a (T, N) plan needs (T, N) memory, not (T, N, d): |z|^2 - 2 z.c + |c|^2,
+        # then exp(-d2 / 2), each step in place in the one (T, N) array
+        s = (2.0 * z) @ c.T
+        np.subtract((z**2).sum(-1)[..., None], s, out=s)
+        s += (c**2).sum(-1)
+        np.maximum(s, 0.0, out=s)
+        s *= -0.5
+        return np.exp(s, out=s)
 
     def __call__(self, z: ArrayLike) -> np.ndarray:
         """Network output ``W^T S(z)``: (..., d) -> (..., n_out)."""
@@ -115,16 +127,27 @@ class IncrementalRBF:
         # needs distances to the few new ones only.
         if self.n_centres:
             old = self.centres / self.widths
-            d2_old = np.min(((z[:, None, :] - old[None]) ** 2).sum(-1), axis=1)
+            # in blocks of samples, so the (block, N, d) differences stay small
+            d2_old = np.concatenate(
+                [np.min(((b[:, None, :] - old[None]) ** 2).sum(-1), axis=1) for b in _blocks(z)]
+            )
             candidates = z[d2_old > r2]
         else:
             candidates = z
-        new = np.empty_like(candidates)
-        m = 0
-        for zi in candidates:
-            if m == 0 or np.min(((new[:m] - zi) ** 2).sum(-1)) > r2:
-                new[m] = zi
-                m += 1
+        # The greedy pass, one step per centre added rather than per sample: a new centre marks the
+        # later candidates it covers, and the next centre is the first candidate left unmarked.
+        covered = np.zeros(len(candidates), dtype=bool)
+        chosen: list[int] = []
+        i = 0
+        while i < len(candidates):
+            i += int(np.argmin(covered[i:]))  # the first False from i on, or i itself if none
+            if covered[i]:
+                break
+            chosen.append(i)
+            covered[i + 1 :] |= ((candidates[i + 1 :] - candidates[i]) ** 2).sum(-1) <= r2
+            i += 1
+        new = candidates[chosen]
+        m = len(chosen)
         if m:
             self.centres = np.vstack([self.centres, new[:m] * self.widths])
             self.weights = np.vstack([self.weights, np.zeros((m, self.n_out))])
