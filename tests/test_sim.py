@@ -415,6 +415,28 @@ def test_obstacle_clearance_and_collisions():
     assert r.collisions > 0 and r.min_clearance <= 0.0
 
 
+def test_a_world_in_an_emptied_client_steps_as_in_a_new_one(monkeypatch):
+    """open_world reuses the clients close_world emptied; a run is the same bits either way, whatever
+    ran in the client before (another scene, another controller)."""
+    import pipeline.sim.world as world
+
+    monkeypatch.setattr(world, "_SPARE_CLIENTS", [])
+    t, x = obstacle_like(2, duration=1.0, dt=2e-3)
+    tl, xl = letter_like(0.8)
+
+    def run():
+        return execute(t, x, ObstacleScene(n_blocks=2), IncrementalNNController(), progress=False)
+
+    new = run()  # in a new client (none kept yet), which it leaves emptied
+    (kept,) = world._SPARE_CLIENTS
+    execute(tl, xl, WritingPlane(), PDController(kp=5.0), progress=False, solver_iterations=20)
+    again = run()
+    assert world._SPARE_CLIENTS == [kept]  # every run was in the kept client
+    for field in ("q", "tau", "contact_force", "clearance"):
+        assert_array_equal(getattr(again, field), getattr(new, field))
+    assert again.collisions == new.collisions
+
+
 def test_weights_carry_over_to_the_next_skill():
     t1, x1 = obstacle_like(1, duration=1.5)
     t2, x2 = obstacle_like(2, duration=1.5)

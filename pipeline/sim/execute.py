@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet as p
 
 from idmp.control.controllers import Controller, DynamicsModel, Plan
 from idmp.control.envelope import Envelope
@@ -24,7 +23,7 @@ from pipeline.sim.kinematics import ArmGeometry, forward
 from pipeline.sim.loop import run_loop
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import WritingPlane
-from pipeline.sim.world import commanded_plan, open_world, resample
+from pipeline.sim.world import close_world, commanded_plan, open_world, resample
 
 __all__ = ["SimResult", "execute", "resample"]  # resample: re-exported from pipeline.sim.world
 
@@ -198,7 +197,7 @@ def execute(
         controller.finish()
     finally:
         if client is not None:
-            p.disconnect(client)
+            close_world(client)
         if own_model:
             model.close()
 

@@ -18,7 +18,7 @@ import pybullet as p
 from pipeline.sim.kinematics import ArmGeometry
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import WritingPlane
-from pipeline.sim.world import commanded_plan, open_world
+from pipeline.sim.world import close_world, commanded_plan, open_world
 
 
 @dataclass
@@ -81,5 +81,5 @@ def replay(
                 step(client)
         wall = time.perf_counter() - wall0
     finally:
-        p.disconnect(client)
+        close_world(client)
     return Replay(q, wall, len(torques) * dt / wall if wall > 0 else float("inf"))

@@ -79,6 +79,34 @@ def commanded_plan(
     return CommandedPlan(tt, x_task, x_cmd, q_d, qd_d, qdd_d)
 
 
+#: Emptied clients of this process, for the next world: connecting a DIRECT client costs ~11 ms (a
+#: tenth of a run's loop), emptying one with ``resetSimulation`` under 1 ms, and a world built in an
+#: emptied client steps exactly as one built in a new client (tests/test_sim.py).
+_SPARE_CLIENTS: list[int] = []
+#: Emptied clients kept at most (one per world open at a time; a run opens one).
+MAX_SPARE_CLIENTS = 2
+
+
+def _client() -> int:
+    while _SPARE_CLIENTS:
+        client = _SPARE_CLIENTS.pop()
+        if p.isConnected(physicsClientId=client):
+            return client
+    return p.connect(p.DIRECT)
+
+
+def close_world(client: int) -> None:
+    """Done with a world of :func:`open_world`: empty its client and keep it for the next world of this
+    process (or disconnect it when enough are kept)."""
+    if not p.isConnected(physicsClientId=client):
+        return
+    if len(_SPARE_CLIENTS) >= MAX_SPARE_CLIENTS:
+        p.disconnect(physicsClientId=client)
+        return
+    p.resetSimulation(physicsClientId=client)
+    _SPARE_CLIENTS.append(client)
+
+
 def open_world(
     scene: WritingPlane,
     placement: Placement,
@@ -88,9 +116,12 @@ def open_world(
     q0: np.ndarray,
     qd0: np.ndarray,
 ) -> tuple[int, Arm]:
-    """A new DIRECT client stepping at ``dt``, the arm in ``scene`` at ``(q0, qd0)``; the caller
-    disconnects the client."""
-    client = p.connect(p.DIRECT)
+    """A DIRECT client stepping at ``dt``, the arm in ``scene`` at ``(q0, qd0)``; the caller hands the
+    client back with :func:`close_world`.
+
+    ``resetSimulation`` keeps the time step and resets gravity and the solver's iterations, so all three
+    are set here, as on a new client."""
+    client = _client()
     try:
         p.setGravity(*GRAVITY, physicsClientId=client)
         p.setTimeStep(dt, physicsClientId=client)
@@ -99,6 +130,6 @@ def open_world(
         scene.build(client, arm.body, arm.tip_link, geom.tip_radius, placement)
         arm.reset(q0, qd0)
     except BaseException:
-        p.disconnect(client)
+        close_world(client)
         raise
     return client, arm
