@@ -105,6 +105,7 @@ stages:
     - idmp/control/envelope.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
+    - idmp/control/plan_arrays.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
@@ -209,6 +210,7 @@ stages:
     - idmp/control/envelope.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
+    - idmp/control/plan_arrays.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
@@ -277,6 +279,7 @@ stages:
     - idmp/control/envelope.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
+    - idmp/control/plan_arrays.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py
@@ -322,6 +325,7 @@ stages:
     - pipeline/sim/loop_kernel.py
     - pipeline/sim/phantom.urdf
     - pipeline/sim/placement.py
+    - pipeline/sim/plan_cache.py
     - pipeline/sim/scenes.py
     - pipeline/sim/scoring.py
     - pipeline/sim/structure.py
@@ -352,6 +356,7 @@ stages:
     - idmp/control/envelope.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
+    - idmp/control/plan_arrays.py
     - idmp/control/rbf.py
     - idmp/control/tracking_metrics.py
     - idmp/dmp.py

@@ -14,6 +14,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from idmp.control import (
     CONTROLLERS,
     AdaptiveNNController,
+    ComputedTorqueController,
     ControllerKind,
     Envelope,
     IncrementalNNController,
@@ -31,8 +32,9 @@ from idmp.control import (
     weight_rate,
 )
 from idmp.control._jit import HAVE_NUMBA
-from idmp.control.controllers import _nn_step, active_features, pack_plan_terms
-from idmp.control.kernels import nn_law, pd_law
+from idmp.control.controllers import _nn_step
+from idmp.control.kernels import ct_command, nn_law, pd_law
+from idmp.control.plan_arrays import active_features, pack_plan_terms
 
 
 def test_envelope_shape_and_derivative():
@@ -294,13 +296,55 @@ def test_compiled_pd_law_is_pd_torque_bit_for_bit(kp, kd):
         assert_array_equal(tau, ctrl.torque(k, q, qd, te))
 
 
+class _CommandRecorder:
+    """A model whose inverse dynamics records the acceleration it is asked for (and returns zeros)."""
+
+    def inverse_dynamics(self, q, qd, qdd):
+        self.qdd = qdd
+        return np.zeros(len(qdd))
+
+    def terms(self, q, qd):
+        raise AssertionError("computed torque needs no plan terms")
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="the claim is about the compiled kernels")
+@pytest.mark.parametrize("kp, kd", [(2500.0, 100.0), ([2000.0, 2500.0, 3000.0], [80.0, 100.0, 120.0])])
+def test_compiled_ct_command_is_computed_torques_acceleration_bit_for_bit(kp, kd):
+    """The fused loop's computed-torque kernel hands the model the acceleration computed_torque does."""
+    plan, model = _toy_plan(), _CommandRecorder()
+    ctrl = ComputedTorqueController(kp, kd)
+    ctrl.prepare(plan, model)
+    kind, (D, g) = ctrl.compiled_law()
+    assert kind == "ct" and D.shape == (len(plan.t), 9) and D.flags.c_contiguous
+    assert_array_equal(D, np.hstack([plan.q, plan.qd, plan.qdd]))
+    assert_array_equal(g, np.concatenate([np.broadcast_to(kp, 3), np.broadcast_to(kd, 3)]))
+    rng, a = np.random.default_rng(9), np.empty(3)
+    for k in range(len(plan.t)):
+        scale = 10.0 ** rng.integers(-6, 2, size=3)
+        q, qd = plan.q[k] + rng.normal(size=3) * scale, plan.qd[k] + rng.normal(size=3) * scale
+        te = rng.normal(size=3)
+        assert_array_equal(ctrl.torque(k, q, qd, te), -te)  # the recorder's zeros, minus tau_e_hat
+        ct_command(k, q, qd, D, g, a)
+        assert_array_equal(a, model.qdd)
+
+
 def test_a_subclass_with_its_own_torque_is_not_fused():
     class Tweaked(PDController):
         def torque(self, k, q, qd, tau_e_hat):
             return 2.0 * super().torque(k, q, qd, tau_e_hat)
 
+    class TweakedCT(ComputedTorqueController):
+        def torque(self, k, q, qd, tau_e_hat):
+            return 2.0 * super().torque(k, q, qd, tau_e_hat)
+
     plan, model = _toy_plan(), _DenseToyModel(3)
-    for ctrl, fused in ((PDController(), True), (Tweaked(), False), (IncrementalNNController(), True)):
+    for ctrl, fused in (
+        (PDController(), True),
+        (Tweaked(), False),
+        (IncrementalNNController(), True),
+        (ComputedTorqueController(), True),
+        (TweakedCT(), False),
+    ):
         ctrl.prepare(plan, model)
         assert (ctrl.compiled_law() is not None) == fused
 

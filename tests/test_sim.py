@@ -8,8 +8,10 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 import pipeline.sim.loop as loop
+import pipeline.sim.loop_kernel as loop_kernel
 from idmp.control import ComputedTorqueController, Envelope, IncrementalNNController, PDController
 from idmp.control._jit import HAVE_NUMBA
+from idmp.control.kernels import CompiledLaw
 from pipeline.sim import (
     Arm,
     ArmGeometry,
@@ -24,6 +26,7 @@ from pipeline.sim import (
     joint_plan,
     nominal_model,
 )
+from pipeline.sim.plan_cache import PlanTermsCache
 from pipeline.sim.reference import letter_like, minimum_jerk, obstacle_like
 from pipeline.sim.replay import replay
 
@@ -479,6 +482,11 @@ class _UnfusedPD(PDController):
         return None
 
 
+class _UnfusedCT(ComputedTorqueController):
+    def compiled_law(self):
+        return None
+
+
 _LOGGED = ("t", "x_exec", "q", "e", "tau", "contact_force", "clearance", "lower", "upper")
 
 
@@ -495,6 +503,16 @@ _LOGGED = ("t", "x_exec", "q", "e", "tau", "contact_force", "clearance", "lower"
             {},
         ),  # diverges
         ("letter", lambda: PDController(kp=0.3), lambda: _UnfusedPD(kp=0.3), {"stop_on_violation": True}),
+        # computed torque: contact and saturation, an obstacle, diverged, stopped early
+        ("letter", ComputedTorqueController, _UnfusedCT, {"q0_offset": [0.01, -0.01, 0.01], "tau_max": 0.1}),
+        ("obstacle", ComputedTorqueController, _UnfusedCT, {"q0_offset": [0.01, -0.01, 0.01]}),
+        ("letter", lambda: ComputedTorqueController(kd=-30.0), lambda: _UnfusedCT(kd=-30.0), {}),
+        (
+            "letter",
+            lambda: ComputedTorqueController(kp=20.0, kd=[2.0, 3.0, 4.0]),
+            lambda: _UnfusedCT(kp=20.0, kd=[2.0, 3.0, 4.0]),
+            {"stop_on_violation": True},
+        ),
     ],
 )
 def test_the_fused_loop_logs_what_the_per_step_torque_loop_logs(case, fused, unfused, options, monkeypatch):
@@ -520,6 +538,76 @@ def test_the_fused_loop_logs_what_the_per_step_torque_loop_logs(case, fused, unf
     if a.network is not None:
         assert_array_equal(a.network.weights, b.network.weights)
     assert a.completed or a.diverged or options.get("stop_on_violation")
+
+
+class _DelegatingModel:
+    """A nominal model that is not a RigidBodyModel: the loop cannot make its inverse dynamics' call."""
+
+    def __init__(self, model):
+        self.inner = model
+
+    def inverse_dynamics(self, q, qd, qdd):
+        return self.inner.inverse_dynamics(q, qd, qdd)
+
+    def terms(self, q, qd):
+        return self.inner.terms(q, qd)
+
+
+def test_computed_torque_is_fused_on_a_pybullet_model_only(monkeypatch):
+    """The loop calls the nominal model's inverse dynamics itself only for a RigidBodyModel (bare or
+    in a PlanTermsCache, as the pipeline passes it); for any other model it calls ``torque()``, and
+    the runs agree bit for bit."""
+    calls = []
+    fused_loop = loop._fused_loop
+    monkeypatch.setattr(loop, "_fused_loop", lambda *a, **k: calls.append(1) or fused_loop(*a, **k))
+    t, x = letter_like(0.5)
+    model = nominal_model()
+    try:
+        cached = PlanTermsCache(model)
+        assert loop._pybullet_model(cached) is model and loop._pybullet_model(model) is model
+        assert loop._pybullet_model(_DelegatingModel(model)) is None
+        a = execute(t, x, WritingPlane(), ComputedTorqueController(), model=cached, progress=False)
+        assert calls == ([1] if HAVE_NUMBA else [])
+        b = execute(
+            t, x, WritingPlane(), ComputedTorqueController(), model=_DelegatingModel(model), progress=False
+        )
+        assert calls == ([1] if HAVE_NUMBA else [])
+    finally:
+        model.close()
+    assert loop._pybullet_model(model) is None  # a closed client
+    assert a.completed and np.abs(a.contact_force).max() > 0
+    for name in ("q", "tau", "contact_force"):
+        assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="the claim is about the compiled kernels")
+def test_the_closure_products_are_numpys_bit_for_bit():
+    """The computed-torque kernels' products with ``S`` (summed onto 0.0 in index order) equal the
+    nominal model's ``S q`` (tree_positions) and ``S^T tau`` (numpy, BLAS) for this arm's ``S``, over
+    values of every magnitude."""
+    model = nominal_model()
+    try:
+        st = model.structure
+    finally:
+        model.close()
+    S = st.S
+    T = 2
+    R = loop_kernel.run_table(np.zeros((T, 3)), np.full((T, 3), -1.0), np.ones((T, 3)))
+    X = loop_kernel.run_constants(1.0, GEOM, np.inf, 0.5, 1_000_000, False)  # no saturation
+    ct = CompiledLaw("ct", (np.zeros((T, 9)), np.zeros(6)))
+    packed = F, _, V, _ = loop_kernel.pack_run(ct, R, X, S)
+    fold = loop_kernel.fused_fold(packed)
+    tree = loop_kernel._tree
+    S_flat = np.ascontiguousarray(S.ravel())
+    rng = np.random.default_rng(3)
+    for _ in range(5000):
+        x = rng.normal(size=6) * 10.0 ** rng.integers(-12, 12, size=6)
+        q, qd = x[:3], x[3:]  # views of one array, as Arm.state returns them
+        assert tree(S_flat, *q.tolist()) == tuple(st.tree_positions(q))
+        assert tree(S_flat, *qd.tolist()) == tuple(st.tree_velocities(qd))
+        t = (rng.normal(size=5) * 10.0 ** rng.integers(-12, 12, size=5)).tolist()
+        tau, _ = fold(1, *t, F, V)
+        assert tau == tuple((S.T @ np.array(t) - np.zeros(3)).tolist())
 
 
 def test_replaying_a_runs_torques_retraces_it_bit_for_bit():

@@ -34,10 +34,11 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from idmp.control._jit import HAVE_NUMBA, maybe_njit, specialised
+from idmp.control._jit import maybe_njit, specialised
 from idmp.control.envelope import Envelope, barrier_core
 from idmp.control.gains import NNGains
 from idmp.control.kernels import CompiledLaw
+from idmp.control.plan_arrays import active_features, pack_plan_terms
 from idmp.control.rbf import IncrementalRBF
 from idmp.errors import ParameterError
 
@@ -114,64 +115,6 @@ def computed_torque(
 def weight_rate(S: np.ndarray, delta: np.ndarray, W: np.ndarray, gamma: float, k_s: float) -> np.ndarray:
     """Update law (44), consistent form: ``W' = Gamma_s (S delta^T - K_s W)``, W of shape (N, n)."""
     return gamma * (np.outer(S, delta) - k_s * W)
-
-
-def pack_plan_terms(
-    q: np.ndarray,
-    qd: np.ndarray,
-    qdd: np.ndarray,
-    M: np.ndarray,
-    C: np.ndarray,
-    G: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-) -> np.ndarray:
-    """One row per step: ``[q_d, q_d', q_d'', vec M^, vec C^, G^, lower, upper]``, (T, 6n + 2n^2).
-
-    A single contiguous array keeps the compiled step's argument list short (numba's per-argument
-    dispatch cost dominates a 3-joint step otherwise).
-    """
-    T = len(q)
-    return np.ascontiguousarray(
-        np.hstack([q, qd, qdd, M.reshape(T, -1), C.reshape(T, -1), G, lower, upper]), dtype=float
-    )
-
-
-def _gather_active(S: np.ndarray, s_min: float, idx: np.ndarray, val: np.ndarray) -> None:
-    """Each row's entries ``S >= s_min``, in column order, into the front of that row of ``idx, val``."""
-    T, N = S.shape
-    for k in range(T):
-        m = 0
-        for j in range(N):
-            if S[k, j] >= s_min:
-                idx[k, m] = j
-                val[k, m] = S[k, j]
-                m += 1
-
-
-_gather_active_compiled = maybe_njit(_gather_active) if HAVE_NUMBA else None
-
-
-def active_features(S: np.ndarray, s_min: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sparse form of the plan's features: per step the indices and values with ``S >= s_min``.
-
-    Returns ``idx`` (T, K) int64 and ``val`` (T, K); rows are padded with index ``N`` (a scratch row
-    of the weight store) and value 0, so padding never aliases a real centre.
-    """
-    S = np.ascontiguousarray(S, dtype=float)
-    T, N = S.shape
-    mask = S >= s_min
-    count = mask.sum(axis=1)
-    K = max(int(count.max(initial=0)), 1)
-    idx = np.full((T, K), N, dtype=np.int64)
-    val = np.zeros((T, K))
-    if _gather_active_compiled is not None:  # one pass; a lattice's (T, N) is millions of entries
-        _gather_active_compiled(S, float(s_min), idx, val)
-        return idx, val
-    rows, cols = np.nonzero(mask)  # row-major: each row's active centres in increasing order
-    slot = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
-    idx[rows, slot], val[rows, slot] = cols, S[rows, cols]
-    return idx, val
 
 
 def _nn_step(
@@ -263,7 +206,7 @@ class Controller(ABC):
     def compiled_law(self) -> CompiledLaw | None:
         """After :meth:`prepare`: the law as a compiled kernel of :mod:`idmp.control.kernels` and its
         arrays, for a loop that fuses it with the plant's I/O (bit for bit :meth:`torque`); ``None``
-        where :meth:`torque` must be called (e.g. a law that queries a model at the measured state)."""
+        where :meth:`torque` must be called (e.g. a subclass's own law, or without numba)."""
         return None
 
 
@@ -307,6 +250,9 @@ class PDController(Controller):
 class ComputedTorqueController(Controller):
     """Computed torque on the nominal model, evaluated at the measured state every step.
 
+    :func:`computed_torque` minus ``tau^_e``; a loop that can call the model's inverse dynamics itself
+    fuses the rest (:meth:`compiled_law`, the acceleration command) and calls :meth:`torque` otherwise.
+
     Parameters
     ----------
     kp : float or (n,)
@@ -327,6 +273,16 @@ class ComputedTorqueController(Controller):
             computed_torque(self.model, q, qd, plan.qdd[k], plan.q[k] - q, plan.qd[k] - qd, self.kp, self.kd)
             - tau_e_hat
         )
+
+    def compiled_law(self) -> CompiledLaw | None:
+        """``CompiledLaw("ct", (D, g))``, ``D = [q_d, q_d', q_d'']`` (T, 3n), ``g = [Kp, Kd]`` (2n): the
+        command of :func:`~idmp.control.kernels.ct_command`, for ``self.model``'s inverse dynamics."""
+        if type(self).torque is not ComputedTorqueController.torque:  # a subclass with a law of its own
+            return None
+        n = self.plan.q.shape[1]
+        D = np.ascontiguousarray(np.hstack([self.plan.q, self.plan.qd, self.plan.qdd]), dtype=float)
+        g = np.concatenate([np.broadcast_to(self.kp, (n,)), np.broadcast_to(self.kd, (n,))]).astype(float)
+        return CompiledLaw("ct", (D, g))
 
 
 class AdaptiveNNController(Controller):

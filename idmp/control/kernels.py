@@ -12,6 +12,12 @@ the other onto ``0.0``, and ``tau`` is summed term by term from the left, exactl
 A controller hands its law to such a loop as a :class:`CompiledLaw`
 (:meth:`~idmp.control.controllers.Controller.compiled_law`): the law's name and the arrays it reads
 (and, for the NN law, updates in place).
+
+Computed torque needs the nominal model's inverse dynamics at the *measured* state, which no kernel of
+this package can evaluate (the model is the simulator's).  Its compiled part is the acceleration command
+:func:`ct_command` (``q_d'' + Kd e' + Kp e``, as
+:func:`~idmp.control.controllers.computed_torque` forms it); a loop that fuses it calls the model's
+inverse dynamics on that command itself and subtracts ``tau^_e`` from the result.
 """
 
 from __future__ import annotations
@@ -25,8 +31,10 @@ from idmp.control._jit import maybe_njit
 
 class CompiledLaw(NamedTuple):
     """A controller's law for a fused loop: ``kind`` names the kernel (``"pd"``: :func:`pd_law`,
-    ``"nn"``: :func:`nn_law`), ``arrays`` are its arguments after ``(k, q, qd, tau_e_hat)``, in order
-    (the NN law updates its weight store and leakage scale among them in place)."""
+    ``"nn"``: :func:`nn_law`, ``"ct"``: :func:`ct_command`, the acceleration command of computed
+    torque, whose inverse dynamics the loop evaluates), ``arrays`` are its arguments after
+    ``(k, q, qd, tau_e_hat)`` (``(k, q, qd)`` for ``"ct"``), in order (the NN law updates its weight
+    store and leakage scale among them in place)."""
 
     kind: str
     arrays: tuple[np.ndarray, ...]
@@ -163,8 +171,32 @@ def _nn_law(
     nn_law_row(q, qd, te, P[k], SI[k], SV[k], SN[k], U, c, p, tau)
 
 
+def _ct_command_row(q: np.ndarray, qd: np.ndarray, row: np.ndarray, g: np.ndarray, a: np.ndarray) -> None:
+    """:func:`_ct_command` of one step, ``row = D[k]``."""
+    n = q.shape[0]
+    for i in range(n):
+        # computed_torque's qdd_d + kd * ed + kp * e, summed from the left as numpy evaluates it
+        a[i] = row[2 * n + i] + g[n + i] * (row[n + i] - qd[i]) + g[i] * (row[i] - q[i])
+
+
+ct_command_row = maybe_njit(_ct_command_row, error_model="numpy")
+"""Compiled :func:`_ct_command_row` (a fused loop passes it views of its own packed tables)."""
+
+
+def _ct_command(k: int, q: np.ndarray, qd: np.ndarray, D: np.ndarray, g: np.ndarray, a: np.ndarray) -> None:
+    """Computed torque's acceleration command into ``a``: ``q_d'' + Kd e' + Kp e``, the acceleration
+    :func:`~idmp.control.controllers.computed_torque` hands the nominal model's inverse dynamics.
+
+    ``D`` rows are ``[q_d, q_d', q_d'']`` (T, 3n); ``g = [Kp (n), Kd (n)]``.
+    """
+    ct_command_row(q, qd, D[k], g, a)
+
+
 pd_law = maybe_njit(_pd_law, error_model="numpy")
 """Compiled :func:`_pd_law` (same source; plain Python without numba)."""
 
 nn_law = maybe_njit(_nn_law, error_model="numpy")
 """Compiled :func:`_nn_law` (same source; plain Python without numba)."""
+
+ct_command = maybe_njit(_ct_command, error_model="numpy")
+"""Compiled :func:`_ct_command` (same source; plain Python without numba)."""

@@ -4,9 +4,12 @@ Per step it does as little as possible: one state read, the contact query where 
 plane, the controller's step, one torque command, one physics step; every ``check_every`` steps the
 collision (and clearance) queries.  With numba and a controller whose law compiles
 (:meth:`~idmp.control.controllers.Controller.compiled_law`) the controller's step, the force estimate,
-saturation, logging and checks are one compiled call (:mod:`pipeline.sim.loop_kernel`); otherwise the
-controller's :meth:`~idmp.control.controllers.Controller.torque` is called at every step around the
-same Python.  Both give the same logs, bit for bit.
+saturation, logging and checks are one compiled call (:mod:`pipeline.sim.loop_kernel`); computed
+torque, whose law needs the nominal model's inverse dynamics at the measured state, is two compiled
+calls around that one pybullet call, where the model is a :class:`~pipeline.sim.arm.RigidBodyModel`
+(or a :class:`~pipeline.sim.plan_cache.PlanTermsCache` of one).  Otherwise the controller's
+:meth:`~idmp.control.controllers.Controller.torque` is called at every step around the same Python.
+Both give the same logs, bit for bit.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from __future__ import annotations
 import gc
 import math
 import time
+from functools import partial
 
 import numpy as np
 import pybullet as p
@@ -21,17 +25,20 @@ import pybullet as p
 from idmp.control._jit import HAVE_NUMBA
 from idmp.control.controllers import Controller, Plan
 from idmp.control.kernels import CompiledLaw
-from pipeline.sim.arm import Arm
+from pipeline.sim.arm import Arm, RigidBodyModel
 from pipeline.sim.kinematics import ArmGeometry, jacobian_transpose_kernel
 from pipeline.sim.loop_kernel import (
     COLUMNS,
     DIVERGED,
+    TREE_JOINTS,
+    fused_fold,
     fused_step,
     pack_run,
     run_constants,
     run_table,
     unpack_run,
 )
+from pipeline.sim.plan_cache import PlanTermsCache
 from pipeline.sim.scenes import WritingPlane, contact_force
 
 
@@ -55,18 +62,19 @@ def run_loop(
     """The 1 kHz loop; returns the logs (only the first ``n`` rows are valid).
 
     With numba and a controller whose law compiles (:meth:`Controller.compiled_law`), each step is the
-    pybullet calls and one fused kernel (:mod:`pipeline.sim.loop_kernel`); otherwise the controller's
-    :meth:`Controller.torque` is called at every step.  Both give the same logs, bit for bit.
+    pybullet calls and one fused kernel (:mod:`pipeline.sim.loop_kernel`; two around the nominal
+    model's inverse dynamics for computed torque); otherwise the controller's :meth:`Controller.torque`
+    is called at every step.  Both give the same logs, bit for bit.
     """
     if check_every < 1:
         raise ValueError(f"check_every must be a positive number of steps, not {check_every}")
-    law = controller.compiled_law() if HAVE_NUMBA and len(arm.joints) == 3 else None
+    law, nominal = _fusable(controller, arm)
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(plan.t), desc=f"sim {getattr(controller, 'name', '')}", unit="step", leave=False)
-    run = _fused_loop if law is not None else _generic_loop
+    run = partial(_fused_loop, nominal=nominal) if law is not None else _generic_loop
     gc_was_enabled = gc.isenabled()
     gc.disable()  # the loop allocates only short-lived objects; collector passes are pure jitter
     try:
@@ -100,6 +108,37 @@ def run_loop(
     return log
 
 
+def _fusable(controller: Controller, arm: Arm) -> tuple[CompiledLaw | None, RigidBodyModel | None]:
+    """The controller's law if the fused loop can run it, else ``None``; for computed torque also the
+    nominal model whose inverse dynamics the loop then calls in the controller's place."""
+    law = controller.compiled_law() if HAVE_NUMBA and len(arm.joints) == 3 else None
+    if law is None or law.kind != "ct":
+        return law, None
+    nominal = _pybullet_model(getattr(controller, "model", None))
+    return (law, nominal) if nominal is not None else (None, None)
+
+
+def _pybullet_model(model) -> RigidBodyModel | None:
+    """``model``, or the model a :class:`PlanTermsCache` wraps, if its inverse dynamics is
+    :meth:`RigidBodyModel.inverse_dynamics` on a tree the kernels fold as numpy does: one pybullet call
+    the loop can make itself.  ``None`` for anything else (the loop calls ``torque``).
+
+    The kernels' folds are checked to be numpy's bit for bit for a closure map of :data:`TREE_JOINTS`
+    rows with entries 0 and +-1 (exact products; ``tests/test_sim.py``), so only such a map is fused.
+    """
+    if isinstance(model, PlanTermsCache) and type(model).inverse_dynamics is PlanTermsCache.inverse_dynamics:
+        model = model.model
+    if not (
+        isinstance(model, RigidBodyModel)
+        and type(model).inverse_dynamics is RigidBodyModel.inverse_dynamics
+        and model.client >= 0
+        and model.structure.S.shape == (TREE_JOINTS, 3)
+        and np.isin(model.structure.S, (-1.0, 0.0, 1.0)).all()
+    ):
+        return None
+    return model
+
+
 def _fused_loop(
     client: int,
     arm: Arm,
@@ -116,16 +155,28 @@ def _fused_loop(
     max_error: float,
     check_every: int,
     bar,
+    nominal: RigidBodyModel | None = None,
 ) -> dict:
     """Per step: one state read, the contact query in the band, one kernel call, one torque command, one
-    physics step; every ``check_every`` steps the collision (and clearance) queries."""
+    physics step; every ``check_every`` steps the collision (and clearance) queries.
+
+    Computed torque (``nominal``, the controller's model) adds the nominal model's inverse dynamics at
+    the measured state and a second kernel call between the kernel call and the torque command.
+    """
     T = len(plan.t)
     R = run_table(plan.q, lower, upper)  # the checks' inputs and the log (loop_kernel.COLUMNS)
     X = run_constants(
         scene.estimate_gain, geom, float(tau_max), float(max_error), check_every, stop_on_violation
     )
-    F, I, V, U = packed = pack_run(law, R, X)  # noqa: E741  (four arrays per call, not nine)
+    ct = nominal is not None
+    closure = nominal.structure.S if ct else None
+    F, I, V, U = packed = pack_run(law, R, X, closure)  # noqa: E741  (four arrays per call, not nine)
     kernel = fused_step(law, packed)  # compiled before the clock starts
+    if ct:
+        fold = fused_fold(packed)
+        # as RigidBodyModel.inverse_dynamics calls it, positionally: flags (pybullet's default 0), then
+        # the nominal model's own client
+        dynamics, nominal_body, nominal_cid = p.calculateInverseDynamics, nominal.body, nominal.client
     body, joints, cid, torque_mode = arm.body, tuple(arm.joints), client, p.TORQUE_CONTROL
     # positional arguments skip pybullet's keyword parsing; up to physicsClientId they include target
     # positions, velocities and gains, which TORQUE_CONTROL checks for length and then ignores
@@ -150,14 +201,21 @@ def _fused_loop(
                 else:  # none, or several: summed here, passed as a unit normal force, no friction
                     (nx, ny, nz), fn = contact_force(points), 1.0
                     fa = ax = ay = az = fb = bx = by = bz = 0.0
-                tau, status = kernel(
+                out = kernel(
                     k, q0, q1, q2, v0, v1, v2, fn, nx, ny, nz, fa, ax, ay, az, fb, bx, by, bz, F, I, V, U
                 )
             else:
-                tau, status = kernel(
+                out = kernel(
                     k, q0, q1, q2, v0, v1, v2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
                     F, I, V, U,
                 )  # fmt: skip
+            if ct:  # out: the tree's angles, velocities and commanded accelerations
+                positions, velocities, accelerations = out
+                t0, t1, t2, t3, t4 = dynamics(
+                    nominal_body, positions, velocities, accelerations, 0, nominal_cid
+                )
+                out = fold(k, t0, t1, t2, t3, t4, F, V)
+            tau, status = out
             command(body, joints, torque_mode, unused, unused, tau, unused, unused, cid)
             step(cid)
             if status:  # only ever set on a check step
@@ -202,7 +260,7 @@ def _generic_loop(
     check_every: int,
     bar,
 ) -> dict:
-    """The loop around :meth:`Controller.torque` (a law that cannot be fused, e.g. computed torque)."""
+    """The loop around :meth:`Controller.torque` (no numba, or a law that cannot be fused)."""
     T = len(plan.t)
     # appends to lists are cheaper than numpy item assignment in the loop; arrays are built after it
     Q: list[np.ndarray] = []

@@ -15,11 +15,20 @@ per-step Python did before (so every logged value is unchanged, bit for bit):
 5. every ``check_every`` steps the divergence and (optional) envelope checks; the returned status
    says whether the run must stop after this step (:data:`DIVERGED`, :data:`VIOLATED`).
 
+Computed torque (kind ``"ct"``) needs the nominal model's inverse dynamics at the measured state, a
+pybullet call, between steps 2 and 3: its step is two kernels around that call.  The first
+(:func:`fused_step`) does step 1, the acceleration command ``a`` of
+:func:`~idmp.control.kernels.ct_command_row` and the tree coordinates ``S q, S q', S a`` the call
+takes; the second (:func:`fused_fold`) folds the call's tree torques, ``S^T tau_tree - tau^_e``, and
+does steps 3-5.  As :meth:`~pipeline.sim.arm.RigidBodyModel.inverse_dynamics` forms them, bit for bit:
+each product with ``S`` is summed onto ``0.0`` in index order, the order numpy's matrix-vector
+products (BLAS) give for this arm's ``S`` (entries 0 and +-1; checked in ``tests/test_sim.py``).
+
 numba unboxes every array argument on every call (~50 ns each), so a step takes four arrays whatever
 the law (:func:`pack_run`): one float table with a row per step (the run table of :func:`run_table`,
 then the law's per-step columns), one integer table (the NN law's active centres), one vector of
-constants (:func:`run_constants`, then the law's gains and mutable scalars) and the NN law's weight
-store.
+constants (:func:`run_constants`, then the law's gains and mutable scalars, and for computed torque
+the closure map ``S``) and the NN law's weight store.
 """
 
 from __future__ import annotations
@@ -29,7 +38,7 @@ import math
 import numpy as np
 
 from idmp.control._jit import maybe_njit, specialised
-from idmp.control.kernels import CompiledLaw, nn_law_row, pd_law_row
+from idmp.control.kernels import CompiledLaw, ct_command_row, nn_law_row, pd_law_row
 from pipeline.sim.kinematics import ArmGeometry, jacobian_transpose_into
 
 #: Column slices of the run table, (T, 24): the checks' inputs (written before the loop), then the log.
@@ -47,6 +56,9 @@ COLUMNS = {
 RUN_WIDTH = 24
 #: Length of :func:`run_constants`; a law's constants follow them in the packed vector.
 N_CONSTANTS = 8
+#: Movable joints of the arm's tree, the length of the tree coordinates the computed-torque kernels
+#: pass to and take from pybullet (fixed: numba returns them as tuples of a compile-time length).
+TREE_JOINTS = 5
 #: Statuses a step returns: go on, diverged (non-finite state or torque, or error beyond ``max_error``),
 #: envelope violated with ``stop_on_violation``.
 OK, DIVERGED, VIOLATED = 0, 1, 2
@@ -75,14 +87,16 @@ def run_table(q_d: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarr
 
 
 def pack_run(
-    law: CompiledLaw, R: np.ndarray, X: np.ndarray
+    law: CompiledLaw, R: np.ndarray, X: np.ndarray, closure: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The four arrays a fused step takes for ``law``: ``(F, I, V, U)``.
 
     ``F`` is the run table ``R`` (its :data:`COLUMNS` first) with the law's per-step float columns
     appended, ``I`` the law's per-step integers, ``V`` the run constants ``X`` then the law's
     constants and mutable scalars, ``U`` the NN law's weight store itself (updated in place).
-    :func:`unpack_run` writes the scalars the law updated back into its arrays.
+    :func:`unpack_run` writes the scalars the law updated back into its arrays.  Computed torque
+    also takes the nominal model's ``closure`` map ``S`` (:data:`TREE_JOINTS`, 3), appended to ``V``
+    row by row; its ``F`` ends with three columns for the acceleration command of each step.
     """
     if law.kind == "nn":
         P, SI, SN, SV, U, c, p = law.arrays
@@ -94,6 +108,13 @@ def pack_run(
         F = np.hstack([R, D])
         I, U = np.zeros((1, 1), dtype=np.int64), np.zeros((1, 3))  # noqa: E741  (unused by the PD step)
         V = np.concatenate([X, g])
+    elif law.kind == "ct":
+        D, g = law.arrays
+        if closure is None or np.shape(closure) != (TREE_JOINTS, 3):
+            raise ValueError(f"computed torque's fused step needs a ({TREE_JOINTS}, 3) closure map")
+        F = np.hstack([R, D, np.zeros((len(R), 3))])
+        I, U = np.zeros((1, 1), dtype=np.int64), np.zeros((1, 3))  # noqa: E741  (unused)
+        V = np.concatenate([X, g, np.asarray(closure, dtype=float).ravel()])
     else:
         raise ValueError(f"no fused step for a law of kind {law.kind!r}")
     return np.ascontiguousarray(F, dtype=float), I, np.ascontiguousarray(V, dtype=float), U
@@ -234,12 +255,71 @@ def _nn_loop_step(
     return _actuate(k, row, V)
 
 
-#: The fused step of each :class:`~idmp.control.kernels.CompiledLaw` kind; compiled once per process
-#: (~0.5 s), not cached on disk, since they call the laws of another module (see ``maybe_njit``).
+@maybe_njit(error_model="numpy")
+def _tree(S: np.ndarray, x0: float, x1: float, x2: float) -> tuple[float, float, float, float, float]:
+    """``S x`` of the row-major (5, 3) ``S``, each row summed onto ``0.0`` in index order (see the
+    module docstring); a tuple, which pybullet takes as it is."""
+    return (
+        0.0 + S[0] * x0 + S[1] * x1 + S[2] * x2,
+        0.0 + S[3] * x0 + S[4] * x1 + S[5] * x2,
+        0.0 + S[6] * x0 + S[7] * x1 + S[8] * x2,
+        0.0 + S[9] * x0 + S[10] * x1 + S[11] * x2,
+        0.0 + S[12] * x0 + S[13] * x1 + S[14] * x2,
+    )
+
+
+_CT_S = _C + 6  # where S starts in V, after the gains Kp, Kd
+
+
+def _ct_loop_step(
+    k,
+    q0,
+    q1,
+    q2,
+    v0,
+    v1,
+    v2,
+    fn,
+    nx,
+    ny,
+    nz,
+    fa,
+    ax,
+    ay,
+    az,
+    fb,
+    bx,
+    by,
+    bz,
+    F,
+    I,
+    V,
+    U,  # noqa: E741
+):
+    row = F[k]
+    _sense(row, q0, q1, q2, v0, v1, v2, fn, nx, ny, nz, fa, ax, ay, az, fb, bx, by, bz, V)
+    a = row[_W + 9 : _W + 12]
+    ct_command_row(row[9:12], row[12:15], row[_W : _W + 9], V[_C:_CT_S], a)
+    S = V[_CT_S : _CT_S + 3 * TREE_JOINTS]
+    return _tree(S, q0, q1, q2), _tree(S, v0, v1, v2), _tree(S, a[0], a[1], a[2])
+
+
+def _ct_fold_step(k, t0, t1, t2, t3, t4, F, V):
+    row, S = F[k], V[_CT_S : _CT_S + 3 * TREE_JOINTS]
+    for i in range(3):  # S^T tau_tree, summed onto 0.0 in index order, then - tau^_e
+        fold = 0.0 + S[i] * t0 + S[3 + i] * t1 + S[6 + i] * t2 + S[9 + i] * t3 + S[12 + i] * t4
+        row[18 + i] = fold - row[15 + i]
+    return _actuate(k, row, V)
+
+
+#: The fused step of each :class:`~idmp.control.kernels.CompiledLaw` kind (computed torque's first
+#: half); compiled once per process (~0.5 s), not cached on disk, since they call the laws of another
+#: module (see ``maybe_njit``).
 STEPS = {
     kind: maybe_njit(fn, error_model="numpy", cache=False)
-    for kind, fn in (("pd", _pd_loop_step), ("nn", _nn_loop_step))
+    for kind, fn in (("pd", _pd_loop_step), ("nn", _nn_loop_step), ("ct", _ct_loop_step))
 }
+_ct_fold = maybe_njit(_ct_fold_step, error_model="numpy", cache=False)
 
 
 def fused_step(law: CompiledLaw, packed: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]):
@@ -247,5 +327,16 @@ def fused_step(law: CompiledLaw, packed: tuple[np.ndarray, np.ndarray, np.ndarra
     run, here).  Call it as ``step(k, q0, q1, q2, v0, v1, v2, fn, nx, ny, nz, fa, ax, ay, az, fb, bx,
     by, bz, F, I, V, U)`` with Python floats (the state, then one contact point's normal force and
     normal, and its two friction forces and directions) and the arrays of :func:`pack_run`; it
-    returns ``((tau0, tau1, tau2), status)``."""
+    returns ``((tau0, tau1, tau2), status)``, for computed torque (``"ct"``) the tree coordinates
+    ``(S q, S q', S a)`` instead, three tuples of :data:`TREE_JOINTS` floats, for the nominal model's
+    inverse dynamics and :func:`fused_fold`."""
     return specialised(STEPS[law.kind], 0, *([0.0] * 18), *packed)
+
+
+def fused_fold(packed: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]):
+    """Computed torque's second kernel for these arrays of :func:`pack_run` (compiled, not run, here):
+    ``fold(k, t0, t1, t2, t3, t4, F, V)`` with the nominal model's tree torques ``t`` at step ``k``
+    folds them onto the actuated joints, subtracts ``tau^_e``, saturates, logs and checks; it returns
+    ``((tau0, tau1, tau2), status)`` as :func:`fused_step` does for the other laws."""
+    F, _, V, _ = packed
+    return specialised(_ct_fold, 0, *([0.0] * TREE_JOINTS), F, V)
