@@ -23,7 +23,7 @@ from pipeline.sim.kinematics import ArmGeometry, forward
 from pipeline.sim.loop import run_loop
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import WritingPlane
-from pipeline.sim.world import close_world, commanded_plan, open_world, resample
+from pipeline.sim.world import CommandedPlan, close_world, commanded_plan, open_world, resample
 
 __all__ = ["SimResult", "execute", "resample"]  # resample: re-exported from pipeline.sim.world
 
@@ -116,6 +116,7 @@ def execute(
     max_error: float = 0.5,
     check_every: int = 10,
     solver_iterations: int = 10,
+    commanded: CommandedPlan | None = None,
 ) -> SimResult:
     """Run ``controller`` on the arm along the task-frame path ``x_plan(t)`` in ``scene``.
 
@@ -153,6 +154,9 @@ def execute(
     solver_iterations : int
         pybullet constraint-solver iterations (contacts only; the arm itself is a reduced-coordinate
         multibody). Default 10.
+    commanded : CommandedPlan, optional
+        ``commanded_plan(t, x_plan, scene, placement, dt, ...)`` (:mod:`pipeline.sim.world`) if the
+        caller has it: executing one plan with several controllers, it is computed once, not per run.
 
     Returns
     -------
@@ -164,7 +168,7 @@ def execute(
         If a planned point is out of the arm's reach (before anything is simulated).
     """
     geom = ArmGeometry.from_urdf()
-    cp = commanded_plan(t, x_plan, scene, placement, dt, geom)
+    cp = commanded if commanded is not None else commanded_plan(t, x_plan, scene, placement, dt, geom)
     tt, x_task, x_cmd, q_d = cp.t, cp.x_task, cp.x_cmd, cp.q
     contact = scene.contact_mask(x_cmd)
     plan = Plan(tt, q_d, cp.qd, cp.qdd)

@@ -53,7 +53,7 @@ from pipeline.sim.arm import nominal_model
 from pipeline.sim.kinematics import UnreachableError
 from pipeline.sim.placement import Anchor
 from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
-from pipeline.sim.world import commanded_plan
+from pipeline.sim.world import CommandedPlan, commanded_plan
 
 log = logging.getLogger(__name__)
 #: What a run's ``previous`` names when its network came from the store (not from a run of this one).
@@ -228,7 +228,13 @@ class Done:
 
 
 def _execute_one(
-    ctx: StageContext, traj: Trajectory, scene: Any, method: Controller, model: Any, network: Any
+    ctx: StageContext,
+    traj: Trajectory,
+    scene: Any,
+    method: Controller,
+    model: Any,
+    network: Any,
+    commanded: CommandedPlan,
 ) -> Any:
     sim = ctx.cfg.sim
     try:
@@ -248,6 +254,7 @@ def _execute_one(
             max_error=float(sim.max_error),
             check_every=int(sim.check_every),
             solver_iterations=int(sim.solver_iterations),
+            commanded=commanded,
         )
     except UnreachableError as err:  # the resampled plan left the workspace between samples
         raise UnreachableTargetError(f"simulate: case {traj.case!r}: {err}") from None
@@ -265,13 +272,19 @@ def _nominal(model_error: float, model_seed: int) -> PlanTermsCache:
     return PlanTermsCache(nominal_model(model_error, model_seed))
 
 
+def _commanded(ctx: StageContext, traj: Trajectory) -> CommandedPlan:
+    """The trajectory's plan as every run of it commands it (the same in each scene built for it)."""
+    sim = ctx.cfg.sim
+    return commanded_plan(
+        traj.t, traj.x, make_scene(traj, sim), make_placement(sim), float(sim.dt), _geometry()
+    )
+
+
 def plan_terms(ctx: StageContext, traj: Trajectory) -> tuple[bytes, Terms]:
     """The nominal model's terms along a trajectory's commanded joint plan (what the controllers'
     ``prepare`` asks the model for), computed once for every process that executes it."""
     sim = ctx.cfg.sim
-    cp = commanded_plan(
-        traj.t, traj.x, make_scene(traj, sim), make_placement(sim), float(sim.dt), _geometry()
-    )
+    cp = _commanded(ctx, traj)
     return plan_key(cp.q, cp.qd), _nominal(float(sim.model_error), int(sim.model_seed)).terms(cp.q, cp.qd)
 
 
@@ -295,9 +308,10 @@ def run_group(
     carried: Any = None if initial is None else IncrementalRBF.from_state(initial)
     previous: str | None = None if initial is None else STORED
     for traj in trajs:
+        commanded = _commanded(ctx, traj)  # once for all its controllers
         for method in methods:
             scene = make_scene(traj, sim)
-            res = _execute_one(ctx, traj, scene, method, model, carried if carry else None)
+            res = _execute_one(ctx, traj, scene, method, model, carried if carry else None, commanded)
             # the goal as commanded: on the plane the pen is pressed press_depth into it, as on the path
             goal = scene.command(traj.goal[None])[0]
             flags = {
