@@ -42,6 +42,9 @@ class Stage:
     module: ModuleType
     #: DVC dependencies besides the stage's code and its needs' outputs (the logs ``ingest`` reads).
     data_deps: tuple[str, ...] = ()
+    #: Whether the stage runs its cases in the worker processes (:func:`pipeline.parallel.map_ordered`);
+    #: a stage that does not can itself run in one (:func:`pipeline.app.execute`).
+    uses_workers: bool = False
 
     @property
     def name(self) -> str:
@@ -68,9 +71,9 @@ STAGES: tuple[Stage, ...] = (
     _stage(ingest, (), ("data",), data_deps=("data/lasa", "data/letters", "data/obstacle")),
     _stage(align, ("ingest",), ("align", "exp", "skills")),
     _stage(fit_dmp, ("align",), ("dmp", "skills")),
-    _stage(grow_idmp, ("align", "fit_dmp"), ("idmp",)),
-    _stage(simulate, ("align", "fit_dmp", "grow_idmp"), ("controller", "sim")),
-    _stage(score, ("align", "fit_dmp", "grow_idmp", "simulate"), ()),
+    _stage(grow_idmp, ("align", "fit_dmp"), ("idmp",), uses_workers=True),
+    _stage(simulate, ("align", "fit_dmp", "grow_idmp"), ("controller", "sim"), uses_workers=True),
+    _stage(score, ("align", "fit_dmp", "grow_idmp", "simulate"), (), uses_workers=True),
     _stage(report, ("align", "fit_dmp", "grow_idmp", "simulate", "score"), ("exp",)),
 )
 NAMES: tuple[str, ...] = tuple(s.name for s in STAGES)
@@ -95,6 +98,12 @@ def select(stage: str | Sequence[str]) -> list[str]:
     if not wanted:
         raise ValueError("stage=[] names no stage")
     return [s for s in NAMES if s in wanted]
+
+
+def run_named_stage(name: str, run_dir: RunDir, cfg: DictConfig, progress: bool, jobs: int = 1) -> list[Path]:
+    """:func:`run_stage` of the stage called ``name`` (what a worker process is handed: a name pickles,
+    a module does not)."""
+    return run_stage(BY_NAME[name], run_dir, cfg, progress, jobs)
 
 
 def run_stage(stage: Stage, run_dir: RunDir, cfg: DictConfig, progress: bool, jobs: int = 1) -> list[Path]:

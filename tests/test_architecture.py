@@ -70,6 +70,17 @@ def test_no_stage_imports_another() -> None:
         assert not (graph.find_modules_directly_imported_by(stage) & stages), stage
 
 
+def test_the_stages_that_use_the_workers_say_so() -> None:
+    """registry.Stage.uses_workers is what decides whether a stage may itself run in a worker: it must
+    be true exactly for the stages whose module imports the worker map."""
+    from pipeline import registry
+
+    graph = grimp.build_graph(*PACKAGES)
+    for stage in registry.STAGES:
+        imports = graph.find_modules_directly_imported_by(stage.module.__name__)
+        assert stage.uses_workers == ("pipeline.parallel" in imports), stage.name
+
+
 def _local_project_imports(path: Path, root: Path = REPO) -> list[tuple[str, str]]:
     found = []
     for fn in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
