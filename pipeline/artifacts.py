@@ -15,7 +15,7 @@ import dataclasses
 import json
 import os
 import tempfile
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Collection, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -107,8 +107,8 @@ def save_records(path: str | os.PathLike[str], records: Iterable[Mapping[str, An
     return Path(path)
 
 
-def load_records(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """Inverse of :func:`save_records`."""
+def load_records(path: str | os.PathLike[str], skip: Collection[str] = ()) -> list[dict[str, Any]]:
+    """Inverse of :func:`save_records`; the array fields named in ``skip`` are left unread (absent)."""
     with np.load(path, allow_pickle=False) as npz:
         meta = json.loads(str(npz[_META]))
         records = [dict(m) for m in meta]
@@ -116,7 +116,8 @@ def load_records(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
             if key == _META:
                 continue
             i, field = key.split("/", 1)
-            records[int(i)][field] = npz[key]
+            if field not in skip:
+                records[int(i)][field] = npz[key]
     return records
 
 

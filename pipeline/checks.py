@@ -131,7 +131,7 @@ def from_artifacts(experiment: str, inputs: Mapping[str, Path]) -> list[Score]:
     """Every check of the experiment, from the artifacts of ``align``, ``fit_dmp`` and ``grow_idmp``."""
     aligned = plan_contract.load_aligned(inputs["align"])
     plan = plan_contract.load_plan(inputs["align"])
-    grown = rollouts.load(inputs["grow_idmp"])
+    grown = rollouts.load(inputs["grow_idmp"], with_history=False)
     if plan.kind is Kind.styles and plan.skill is not None:
         return []  # a session of a stored skill has not the base's demonstration the ratios compare to
     if plan.kind is Kind.styles:

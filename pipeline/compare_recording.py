@@ -112,7 +112,7 @@ def _load(variant: Variant, index: int) -> _Loaded:
     out = _Loaded(variant, variant_colour(index))
     for stage in ROLLOUT_STAGES:
         if (variant.run_dir / stage / rollouts.ROLLOUTS).exists():
-            out.rollouts += rollouts.load(variant.run_dir / stage)
+            out.rollouts += rollouts.load(variant.run_dir / stage, with_history=False)
     if (variant.run_dir / scores.SCORES).exists():
         out.scores = scores.read(variant.run_dir / scores.SCORES)
     return out

@@ -483,3 +483,15 @@ def test_report_stage_records_and_shows_only_the_figures_made(tmp_path: Path) ->
     ]
     assert {str(c.entity_path) for c in chunks} == {"/report/growth", "/report/fig6_styles"}
     assert all(c.is_static for c in chunks)
+
+
+def test_rollouts_load_without_their_history_when_asked(tmp_path: Path) -> None:
+    grown = _rollout("A", rollouts.Method.idmp, errors=np.array([0.3, 0.2, 0.1]))
+    plain = _rollout("A", rollouts.Method.dmp)
+    rollouts.save(tmp_path, [grown, plain])
+    full, light = rollouts.load(tmp_path), rollouts.load(tmp_path, with_history=False)
+    assert np.array_equal(full[0].history, grown.history) and light[0].history is None
+    for a, b in zip(full, light):
+        assert np.array_equal(a.y, b.y) and np.array_equal(a.target, b.target)
+    assert np.array_equal(light[0].errors, grown.errors)
+    assert light[0].grown and light[0].increments == 2 and not light[1].grown

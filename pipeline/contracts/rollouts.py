@@ -102,9 +102,11 @@ def save(out: Path, rollouts: Sequence[Rollout]) -> Path:
     return artifacts.save_records(out / ROLLOUTS, records)
 
 
-def load(stage_dir: Path) -> list[Rollout]:
+def load(stage_dir: Path, with_history: bool = True) -> list[Rollout]:
+    """The stage's rollouts; without ``with_history`` the grown ones' ``history`` (a rollout per
+    increment: most of the file) is left unread (None)."""
     out = []
-    for r in artifacts.load_records(stage_dir / ROLLOUTS):
+    for r in artifacts.load_records(stage_dir / ROLLOUTS, skip=() if with_history else ("history",)):
         rollout = artifacts.from_record(Rollout, r)
         rollout.method = Method(rollout.method)
         out.append(rollout)

@@ -317,7 +317,7 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
 def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
     """The rollouts (3-D, from above for planar skills) and the stop criterion per increment; both are
     on ``increment`` and on ``time`` (increment m at m seconds), so the tab shows them on either."""
-    found = rollouts.load(stage_dir) if (stage_dir / rollouts.ROLLOUTS).exists() else []
+    found = rollouts.load(stage_dir, with_history=False) if (stage_dir / rollouts.ROLLOUTS).exists() else []
     groups = rollouts.targets_by_case(found)
     mixed = blends.load(stage_dir) if (stage_dir / blends.INTERPOLATIONS).exists() else []
     if mixed:

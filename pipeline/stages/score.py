@@ -120,7 +120,10 @@ def run(ctx: StageContext) -> list[Path]:
     experiment = ctx.cfg.exp.name
     plan = plan_contract.load_plan(ctx.input("align"))
     case_order = {t.case: i for i, t in enumerate(plan.tasks)}
-    records = rollouts.load(ctx.input("fit_dmp")) + rollouts.load(ctx.input("grow_idmp"))
+    records = [
+        *rollouts.load(ctx.input("fit_dmp")),
+        *rollouts.load(ctx.input("grow_idmp"), with_history=False),
+    ]
     records.sort(key=lambda r: (case_order[r.case], _method_rank(r.label), r.label))
     # Batches of rollouts (DTW is the cost) and one task per simulated run, in order, on every worker.
     batches = [(experiment, b) for b in _batches(records, MIN_TASKS_PER_WORKER * ctx.jobs)]

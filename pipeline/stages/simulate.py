@@ -147,7 +147,7 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
             task0.base_name, base, demo.t, demo.x, height(task0.base_name, task0.base_n_blocks)
         )
     grown: dict[str, rollouts.Rollout] = {}
-    for r in rollouts.load(ctx.input("grow_idmp")):
+    for r in rollouts.load(ctx.input("grow_idmp"), with_history=False):
         if r.method is Method.idmp:
             grown.setdefault(r.case, r)  # the first placement's skill
     for task in [] if plan.creates_skill else tasks:
