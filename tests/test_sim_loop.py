@@ -81,4 +81,4 @@ def test_packing_keeps_the_run_table_first_and_writes_the_leakage_scale_back():
     assert_array_equal(F, np.hstack([R, D]))
     assert_array_equal(V, np.concatenate([X, g]))
     with pytest.raises(ValueError, match="no fused step"):
-        pack_run(CompiledLaw("ct", ()), R, X)
+        pack_run(CompiledLaw("mpc", ()), R, X)
