@@ -120,7 +120,7 @@ def execute(
             if cfg.record:
                 late = detached.name if detached is not None else None
                 parts = [_part(rd, n, cfg) for n in rd.complete_stages() if n != late]
-                then = (lambda: detached.finish(cfg)) if detached is not None else None
+                then = detached.finish if detached is not None else None
                 recording.write_recording(
                     run_path, recording_id, parts, name=f"{cfg.exp.name} {run_path.name}", then=then
                 )
@@ -147,7 +147,7 @@ class _DetachedStage:
     """The last stage of a run, running in a worker process (:func:`pipeline.parallel.detach`)."""
 
     def __init__(self, name: str, rd: RunDir, cfg: DictConfig, jobs: int) -> None:
-        self.name, self.rd, self.started = name, rd, time.time()
+        self.name, self.rd, self.cfg, self.started = name, rd, cfg, time.time()
         self._call = detach(registry.run_named_stage, name, rd, cfg, bool(cfg.progress), jobs=jobs)
         self._error: BaseException | None = None
         self._joined = False
@@ -165,10 +165,10 @@ class _DetachedStage:
         else:
             log.info("%s: done in %.2f s", self.name, time.time() - self.started)
 
-    def finish(self, cfg: DictConfig) -> list[recording.Part]:
+    def finish(self) -> list[recording.Part]:
         """Wait for the stage; its part of the recording if it completed."""
         self._join()
-        return [_part(self.rd, self.name, cfg)] if self.rd.is_complete(self.name) else []
+        return [_part(self.rd, self.name, self.cfg)] if self.rd.is_complete(self.name) else []
 
     def failure(self) -> BaseException | None:
         """Wait for the stage; what it raised, if it failed."""

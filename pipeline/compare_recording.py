@@ -219,6 +219,15 @@ def _grown_cases(loaded: Sequence[_Loaded]) -> list[str]:
     return list(dict.fromkeys(r.case for v in loaded for r in v.rollouts if r.grown))
 
 
+def _grid(view: type, loaded: Sequence[_Loaded], tab: str, items: Sequence[str], title: str) -> rrb.Grid:
+    """The tab ``tab``: one ``view`` per item, of every variant's ``<tab>/<item>`` entities."""
+    views = [
+        view(origin=ROOT, contents=_contents(loaded, f"{tab}/{_part(i)}"), name=title.format(i))
+        for i in items
+    ]
+    return rrb.Grid(*views, name=tab)
+
+
 def blueprint(loaded: Sequence[_Loaded], metrics: Sequence[str]) -> rrb.Blueprint:
     """Tabs ``rollouts``, ``scores``, ``growth`` (those with content) and ``summary``; opens on the
     first, the time panel on ``increment``."""
@@ -228,26 +237,26 @@ def blueprint(loaded: Sequence[_Loaded], metrics: Sequence[str]) -> rrb.Blueprin
         tabs.append(rrb.Grid(*_rollout_views(loaded, cases), name="rollouts"))
     charted = _charted(loaded, metrics)
     if charted:
-        charts = [
-            rrb.BarChartView(
-                origin=ROOT,
-                contents=_contents(loaded, f"scores/{_part(m)}"),
-                name=f"{m}: mean over cases, by method, one bar per variant",
+        tabs.append(
+            _grid(
+                rrb.BarChartView,
+                loaded,
+                "scores",
+                charted,
+                "{}: mean over cases, by method, one bar per variant",
             )
-            for m in charted
-        ]
-        tabs.append(rrb.Grid(*charts, name="scores"))
+        )
     grown = _grown_cases(loaded)
     if grown:
-        series = [
-            rrb.TimeSeriesView(
-                origin=ROOT,
-                contents=_contents(loaded, f"growth/{_part(c)}"),
-                name=f"{c}: stop criterion e (m) per increment, one series per variant",
+        tabs.append(
+            _grid(
+                rrb.TimeSeriesView,
+                loaded,
+                "growth",
+                grown,
+                "{}: stop criterion e (m) per increment, one series per variant",
             )
-            for c in grown
-        ]
-        tabs.append(rrb.Grid(*series, name="growth"))
+        )
     tabs.append(rrb.TextDocumentView(origin=SUMMARY, name="summary"))
     return rrb.Blueprint(
         rrb.Tabs(*tabs, active_tab=0), rrb.TimePanel(timeline=OPENING_TIMELINE), collapse_panels=False

@@ -146,10 +146,9 @@ class IncrementalRBF:
             chosen.append(i)
             covered[i + 1 :] |= ((candidates[i + 1 :] - candidates[i]) ** 2).sum(-1) <= r2
             i += 1
-        new = candidates[chosen]
         m = len(chosen)
         if m:
-            self.centres = np.vstack([self.centres, new[:m] * self.widths])
+            self.centres = np.vstack([self.centres, candidates[chosen] * self.widths])
             self.weights = np.vstack([self.weights, np.zeros((m, self.n_out))])
         return m
 
