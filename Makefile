@@ -44,5 +44,5 @@ clean:
 screenshots: $(STAMP)
 	status=0; for e in quick letters obstacle; do \
 	  $(PY) -m pipeline stage=all experiment=$$e && \
-	  $(PY) -m pipeline.viewer_screenshots runs/$$e/default/recording.rrd --out docs/figures --prefix viewer_$$e \
+	  $(PY) -m pipeline.tools.viewer_screenshots runs/$$e/default/recording.rrd --out docs/figures --prefix viewer_$$e \
 	  || status=1; done; exit $$status

@@ -1,4 +1,4 @@
-# Written by `python -m pipeline.dvc_stages` from the stage registry (pipeline/registry.py): do not edit.
+# Written by `python -m pipeline.tools.dvc_stages` from the stage registry (pipeline/registry.py): do not edit.
 # Every stage runs the Hydra app on the composed params.yaml (params_file=params.yaml), in one fixed run
 # directory (run_dir=runs/dvc):
 #   dvc repro                                   # runs what is out of date
@@ -11,11 +11,11 @@ vars:
 - app: python -m pipeline params_file=params.yaml run_dir=runs/dvc progress=false
 stages:
   demos:
-    cmd: python -m pipeline.demos --out data
+    cmd: python -m pipeline.datagen.make_data --out data
     deps:
     - pipeline/__init__.py
-    - pipeline/demos.py
-    - pipeline/errors.py
+    - pipeline/datagen/make_data.py
+    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
@@ -23,7 +23,7 @@ stages:
     - pipeline/logs/scan.py
     - pipeline/logs/stream.py
     - pipeline/logs/writer.py
-    - pipeline/obstacle_geometry.py
+    - pipeline/sim/obstacle_geometry.py
     outs:
     - data/lasa:
         cache: false
@@ -40,27 +40,27 @@ stages:
     - data/letters
     - data/obstacle
     - pipeline/__init__.py
-    - pipeline/artifacts.py
+    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/demos.py
     - pipeline/contracts/stage.py
-    - pipeline/errors.py
+    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/bags.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
     - pipeline/logs/json_codec.py
-    - pipeline/logs/kinematics.py
+    - pipeline/robots/haptic_devices.py
     - pipeline/logs/reader.py
     - pipeline/logs/scan.py
     - pipeline/logs/shapes.py
     - pipeline/logs/sources.py
     - pipeline/logs/stream.py
     - pipeline/logs/typestore.py
-    - pipeline/progress.py
-    - pipeline/reading.py
-    - pipeline/recording.py
-    - pipeline/segment.py
+    - pipeline/runtime/progress.py
+    - pipeline/processing/data_section.py
+    - pipeline/viz/recording.py
+    - pipeline/processing/segment.py
     - pipeline/stages/__init__.py
     - pipeline/stages/ingest.py
     params:
@@ -72,18 +72,18 @@ stages:
     deps:
     - ${run}/ingest
     - pipeline/__init__.py
-    - pipeline/artifacts.py
+    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/demos.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/stage.py
-    - pipeline/errors.py
+    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
-    - pipeline/preprocess.py
-    - pipeline/progress.py
-    - pipeline/recording.py
-    - pipeline/segment.py
+    - pipeline/processing/preprocess.py
+    - pipeline/runtime/progress.py
+    - pipeline/viz/recording.py
+    - pipeline/processing/segment.py
     - pipeline/stages/__init__.py
     - pipeline/stages/align.py
     params:
@@ -121,7 +121,7 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/artifacts.py
+    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/models.py
     - pipeline/contracts/plan.py
@@ -129,18 +129,18 @@ stages:
     - pipeline/contracts/runs.py
     - pipeline/contracts/scores.py
     - pipeline/contracts/stage.py
-    - pipeline/errors.py
+    - pipeline/runtime/errors.py
     - pipeline/figures/__init__.py
     - pipeline/figures/common.py
     - pipeline/figures/skill_history.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
-    - pipeline/model_factory.py
-    - pipeline/obstacle_geometry.py
-    - pipeline/preprocess.py
-    - pipeline/progress.py
-    - pipeline/recording.py
-    - pipeline/segment.py
+    - pipeline/processing/models.py
+    - pipeline/sim/obstacle_geometry.py
+    - pipeline/processing/preprocess.py
+    - pipeline/runtime/progress.py
+    - pipeline/viz/recording.py
+    - pipeline/processing/segment.py
     - pipeline/skills/__init__.py
     - pipeline/skills/history.py
     - pipeline/skills/layout.py
@@ -173,22 +173,22 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/artifacts.py
+    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/blends.py
     - pipeline/contracts/models.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/rollouts.py
     - pipeline/contracts/stage.py
-    - pipeline/errors.py
+    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
-    - pipeline/model_factory.py
-    - pipeline/parallel.py
-    - pipeline/preprocess.py
-    - pipeline/progress.py
-    - pipeline/recording.py
-    - pipeline/segment.py
+    - pipeline/processing/models.py
+    - pipeline/runtime/parallel.py
+    - pipeline/processing/preprocess.py
+    - pipeline/runtime/progress.py
+    - pipeline/viz/recording.py
+    - pipeline/processing/segment.py
     - pipeline/stages/__init__.py
     - pipeline/stages/grow_idmp.py
     params:
@@ -226,27 +226,27 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/artifacts.py
+    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/models.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/rollouts.py
     - pipeline/contracts/runs.py
     - pipeline/contracts/stage.py
-    - pipeline/errors.py
+    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
-    - pipeline/model_factory.py
-    - pipeline/obstacle_geometry.py
-    - pipeline/parallel.py
-    - pipeline/preprocess.py
-    - pipeline/progress.py
-    - pipeline/recording.py
-    - pipeline/segment.py
+    - pipeline/processing/models.py
+    - pipeline/sim/obstacle_geometry.py
+    - pipeline/runtime/parallel.py
+    - pipeline/processing/preprocess.py
+    - pipeline/runtime/progress.py
+    - pipeline/viz/recording.py
+    - pipeline/processing/segment.py
     - pipeline/sim/__init__.py
     - pipeline/sim/arm.py
     - pipeline/sim/execute.py
-    - pipeline/sim/kinematics.py
+    - pipeline/sim/phantom_kinematics.py
     - pipeline/sim/loop.py
     - pipeline/sim/loop_kernel.py
     - pipeline/sim/phantom.urdf
@@ -255,7 +255,7 @@ stages:
     - pipeline/sim/scenes.py
     - pipeline/sim/structure.py
     - pipeline/sim/world.py
-    - pipeline/sim_views.py
+    - pipeline/stages/simulate/views.py
     - pipeline/stages/__init__.py
     - pipeline/stages/simulate.py
     params:
@@ -296,8 +296,8 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/artifacts.py
-    - pipeline/checks.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/stages/score/claims.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/blends.py
     - pipeline/contracts/models.py
@@ -307,20 +307,20 @@ stages:
     - pipeline/contracts/runs.py
     - pipeline/contracts/scores.py
     - pipeline/contracts/stage.py
-    - pipeline/errors.py
+    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
-    - pipeline/model_factory.py
-    - pipeline/obstacle_geometry.py
-    - pipeline/parallel.py
-    - pipeline/preprocess.py
-    - pipeline/progress.py
-    - pipeline/recording.py
-    - pipeline/segment.py
+    - pipeline/processing/models.py
+    - pipeline/sim/obstacle_geometry.py
+    - pipeline/runtime/parallel.py
+    - pipeline/processing/preprocess.py
+    - pipeline/runtime/progress.py
+    - pipeline/viz/recording.py
+    - pipeline/processing/segment.py
     - pipeline/sim/__init__.py
     - pipeline/sim/arm.py
     - pipeline/sim/execute.py
-    - pipeline/sim/kinematics.py
+    - pipeline/sim/phantom_kinematics.py
     - pipeline/sim/loop.py
     - pipeline/sim/loop_kernel.py
     - pipeline/sim/phantom.urdf
@@ -372,7 +372,7 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/artifacts.py
+    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/blends.py
     - pipeline/contracts/claims.py
@@ -384,7 +384,7 @@ stages:
     - pipeline/contracts/runs.py
     - pipeline/contracts/scores.py
     - pipeline/contracts/stage.py
-    - pipeline/errors.py
+    - pipeline/runtime/errors.py
     - pipeline/figures/__init__.py
     - pipeline/figures/accuracy.py
     - pipeline/figures/accuracy_summary.py
@@ -397,9 +397,9 @@ stages:
     - pipeline/figures/styles.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
-    - pipeline/model_factory.py
-    - pipeline/obstacle_geometry.py
-    - pipeline/preprocess.py
+    - pipeline/processing/models.py
+    - pipeline/sim/obstacle_geometry.py
+    - pipeline/processing/preprocess.py
     - pipeline/report/__init__.py
     - pipeline/report/accuracy.py
     - pipeline/report/build.py
@@ -409,7 +409,7 @@ stages:
     - pipeline/report/simulation.py
     - pipeline/report/skill.py
     - pipeline/report/styles.py
-    - pipeline/segment.py
+    - pipeline/processing/segment.py
     - pipeline/stages/__init__.py
     - pipeline/stages/report.py
     params:

@@ -24,8 +24,8 @@ from tqdm import tqdm
 
 from pipeline.logs.reader import read_log
 from pipeline.logs.sources import expand
-from pipeline.preprocess import AlignParams, align
-from pipeline.segment import segment
+from pipeline.processing.preprocess import AlignParams, align
+from pipeline.processing.segment import segment
 
 
 def _best(fn, repeat: int) -> tuple[float, object]:
@@ -71,7 +71,9 @@ def count_read_ros2_messages(files: list[Path]) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--data", default="data", help="directory holding lasa/*.mcap (python -m pipeline.demos)")
+    ap.add_argument(
+        "--data", default="data", help="directory holding lasa/*.mcap (python -m pipeline.datagen.make_data)"
+    )
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
     files = [r.path for r in expand(str(Path(args.data) / "lasa" / "*.mcap"))]

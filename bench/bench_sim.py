@@ -51,7 +51,7 @@ from pipeline.sim import (
 )
 from pipeline.sim.arm import GRAVITY, RigidBodyModel
 from pipeline.sim.execute import resample
-from pipeline.sim.kinematics import jacobian
+from pipeline.sim.phantom_kinematics import jacobian
 from pipeline.sim.reference import letter_like, obstacle_like
 from pipeline.sim.replay import replay
 from pipeline.sim.scenes import TARGETS

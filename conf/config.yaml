@@ -18,13 +18,13 @@ run_root: runs
 hydra:
   callbacks:
     sweep_progress:
-      _target_: pipeline.progress.SweepProgress
+      _target_: pipeline.runtime.progress.SweepProgress
   job:
     name: pipeline
     config:
       override_dirname:
         # Keys that choose what runs or where, not what is computed, do not name the run dir.
-        exclude_keys: ${non_result_keys:}  # pipeline.rundir.NON_RESULT_KEYS
+        exclude_keys: ${non_result_keys:}  # pipeline.runtime.rundir.NON_RESULT_KEYS
   run:
     dir: ${run_dir:${run_dir},${run_root},${exp.name},${hydra:job.override_dirname}}
   sweep:

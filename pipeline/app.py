@@ -2,11 +2,12 @@
 run directory, publish its tables, and rebuild its recording.
 
 The run directory is Hydra's output directory, derived from the experiment and the overrides (see
-:mod:`pipeline.rundir`); ``run_dir=...`` fixes it (DVC does).  ``params_file=params.yaml`` replaces the
+:mod:`pipeline.runtime.rundir`); ``run_dir=...`` fixes it (DVC does).  ``params_file=params.yaml`` replaces
+the
 method sections (``exp data align dmp idmp controller sim``) by those of a composed file, so that
 DVC's ``dvc exp run -S`` reaches the code.
 
-The composed configuration is validated (:func:`pipeline.config_checks.validate`) before any stage
+The composed configuration is validated (:func:`pipeline.config.validation.validate`) before any stage
 runs.  What the user must fix -- a value out of range, bad data, a missing input, or a parameter the
 library refuses during a stage (:class:`idmp.ParameterError`) -- is printed as ``error: ...`` with exit
 status 2, not a traceback.
@@ -27,13 +28,17 @@ from omegaconf.errors import OmegaConfBaseException
 from threadpoolctl import threadpool_limits
 
 from idmp.errors import ParameterError
-from pipeline import artifacts, config, config_checks, recording, registry, skill_session
+from pipeline import config, registry
+from pipeline.config import validation as config_checks
 from pipeline.contracts import report as report_contract
 from pipeline.contracts import scores
-from pipeline.errors import ConfigError, DataError
-from pipeline.parallel import detach, effective_jobs, workers_started
 from pipeline.report.markdown import relocate
-from pipeline.rundir import MissingInputError, RunDir, stage_keys
+from pipeline.runtime import artifacts
+from pipeline.runtime.errors import ConfigError, DataError
+from pipeline.runtime.parallel import detach, effective_jobs, workers_started
+from pipeline.runtime.rundir import MissingInputError, RunDir, stage_keys
+from pipeline.skills import session as skill_session
+from pipeline.viz import recording
 
 __all__ = ["ConfigError", "execute", "load_params", "main", "publish_results", "search_roots"]
 
@@ -79,7 +84,7 @@ def execute(
 ) -> list[str]:
     """Run the selected stages in ``run_path``; always rebuild the recording of what is complete.
 
-    The stages run their cases in ``jobs`` processes (:func:`pipeline.parallel.effective_jobs`: one
+    The stages run their cases in ``jobs`` processes (:func:`pipeline.runtime.parallel.effective_jobs`: one
     inside a sweep whose launcher runs the variants in parallel).  Once they have started those
     processes, a last stage that does not use them (``report``) runs in one of them while the
     recording of the others is written here; what it logs is logged here and what it raises is
@@ -144,7 +149,7 @@ def _may_detach(stage: registry.Stage, cfg: DictConfig, jobs: int) -> bool:
 
 
 class _DetachedStage:
-    """The last stage of a run, running in a worker process (:func:`pipeline.parallel.detach`)."""
+    """The last stage of a run, running in a worker process (:func:`pipeline.runtime.parallel.detach`)."""
 
     def __init__(self, name: str, rd: RunDir, cfg: DictConfig, jobs: int) -> None:
         self.name, self.rd, self.cfg, self.started = name, rd, cfg, time.time()

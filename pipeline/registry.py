@@ -12,7 +12,7 @@ Each stage module (``pipeline/stages/<name>.py``) provides
     log those artifacts to the rerun recording, and the blueprint tab that shows them.
 
 A stage's ``sections`` (the config sections it reads), its ``needs`` and its code define its cache key
-(:func:`pipeline.rundir.stage_keys`).
+(:func:`pipeline.runtime.rundir.stage_keys`).
 """
 
 from __future__ import annotations
@@ -27,9 +27,9 @@ from types import ModuleType
 from omegaconf import DictConfig
 
 from pipeline.contracts.stage import StageContext
-from pipeline.recording import Part
-from pipeline.rundir import RunDir, StageSpec
+from pipeline.runtime.rundir import RunDir, StageSpec
 from pipeline.stages import align, fit_dmp, grow_idmp, ingest, report, score, simulate
+from pipeline.viz.recording import Part
 
 log = logging.getLogger(__name__)
 
@@ -42,7 +42,8 @@ class Stage:
     module: ModuleType
     #: DVC dependencies besides the stage's code and its needs' outputs (the logs ``ingest`` reads).
     data_deps: tuple[str, ...] = ()
-    #: Whether the stage runs its cases in the worker processes (:func:`pipeline.parallel.map_ordered`);
+    #: Whether the stage runs its cases in the worker processes
+    # (:func:`pipeline.runtime.parallel.map_ordered`);
     #: a stage that does not can itself run in one (:func:`pipeline.app.execute`).
     uses_workers: bool = False
 

@@ -25,12 +25,17 @@ def env() -> dict[str, str]:
 
 @pytest.fixture(scope="session")
 def data_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """``data/`` of the repository; made by ``pipeline.demos`` into a temporary directory if absent."""
+    """``data/`` of the repository; made by ``pipeline.datagen.make_data`` into a temporary directory if
+    absent."""
     if (REPO / "data" / "lasa" / "Angle.mcap").exists() and (REPO / "data" / "letters" / "A.mcap").exists():
         return REPO / "data"
     out = tmp_path_factory.mktemp("data")
     subprocess.run(
-        [PY, "-m", "pipeline.demos", "--out", str(out)], cwd=REPO, env=env(), check=True, capture_output=True
+        [PY, "-m", "pipeline.datagen.make_data", "--out", str(out)],
+        cwd=REPO,
+        env=env(),
+        check=True,
+        capture_output=True,
     )
     return out
 

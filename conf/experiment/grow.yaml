@@ -1,5 +1,5 @@
 # @package _global_
-# A session in a stored skill's life (pipeline/skill_session.py): grow the skill named by skill=NAME
+# A session in a stored skill's life (pipeline/skills/session.py): grow the skill named by skill=NAME
 # (its latest version; NAME@vK: that one) towards the demonstrations of data.files, execute it with the
 # network stored with it, score it, and save the next version in skills.store.  A name not in the store
 # is created from the logs: its DMP is v1.  Every method setting comes from the stored skill.

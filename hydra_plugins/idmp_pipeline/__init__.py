@@ -9,7 +9,7 @@ its ``hydra`` section.
 from hydra.plugins.search_path_plugin import SearchPathPlugin
 
 import pipeline.config  # noqa: F401  (registers the schema in the ConfigStore)
-import pipeline.rundir  # noqa: F401  (registers the run-dir resolvers)
+import pipeline.runtime.rundir  # noqa: F401  (registers the run-dir resolvers)
 
 
 class IdmpPipelineSearchPath(SearchPathPlugin):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline import artifacts
+from pipeline.runtime import artifacts
 
 INTERPOLATIONS = "interpolations.npz"
 

@@ -1,6 +1,6 @@
 """Artifacts of ``ingest``: the demonstrations cut from the logs, as recorded (not yet cleaned).
 
-``demos.npz``: records of :class:`pipeline.segment.Demonstration` (``source`` is the case the log
+``demos.npz``: records of :class:`pipeline.processing.segment.Demonstration` (``source`` is the case the log
 belongs to, ``index`` the demonstration's position in its log).
 """
 
@@ -9,8 +9,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from pipeline import artifacts
-from pipeline.segment import Demonstration
+from pipeline.processing.segment import Demonstration
+from pipeline.runtime import artifacts
 
 DEMOS = "demos.npz"
 

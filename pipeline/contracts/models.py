@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 import idmp
-from pipeline import artifacts
+from pipeline.runtime import artifacts
 
 INDEX = "models.json"
 BASE_MODELS = "models"

@@ -1,7 +1,8 @@
 """Experiment 3's checked skills: which models are generalised to the nine targets and checked
 against the obstacle, and under which names ``scores.csv`` holds their checks.
 
-The ``score`` stage checks them (:mod:`pipeline.checks`), the report shows and draws the same ones.
+The ``score`` stage checks them (:mod:`pipeline.stages.score.claims`), the report shows and draws the same
+ones.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 from pipeline.contracts import models
 from pipeline.contracts.plan import Plan
 from pipeline.contracts.rollouts import Method, Rollout, method_label
-from pipeline.preprocess import AlignedDemo
+from pipeline.processing.preprocess import AlignedDemo
 
 
 @dataclass(frozen=True)

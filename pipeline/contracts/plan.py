@@ -1,7 +1,7 @@
 """Artifacts of ``align``: clean uniform demonstrations and the experiment as data.
 
 ``aligned.npz``
-    records of :class:`pipeline.preprocess.AlignedDemo`, keyed by :func:`demo_id`;
+    records of :class:`pipeline.processing.preprocess.AlignedDemo`, keyed by :func:`demo_id`;
 ``tasks.json``
     the :class:`Plan`: for each case, which demonstrations the base DMP is fitted on and which one is
     the target the skill is grown towards.  The later stages follow the plan and never interpret
@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pipeline import artifacts
-from pipeline.preprocess import AlignedDemo
+from pipeline.processing.preprocess import AlignedDemo
+from pipeline.runtime import artifacts
 
 ALIGNED = "aligned.npz"
 TASKS = "tasks.json"

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline import artifacts
+from pipeline.runtime import artifacts
 
 ROLLOUTS = "rollouts.npz"
 

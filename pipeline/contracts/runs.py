@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from idmp.control import ControllerKind
-from pipeline import artifacts
+from pipeline.runtime import artifacts
 
 SUMMARY = "summary.json"
 TIMINGS = "timings.json"

@@ -25,7 +25,7 @@ class StageContext:
     progress : bool
         Whether to show progress bars.
     jobs : int
-        Worker processes the stage may run its independent cases in (:mod:`pipeline.parallel`).
+        Worker processes the stage may run its independent cases in (:mod:`pipeline.runtime.parallel`).
     """
 
     name: str

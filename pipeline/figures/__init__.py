@@ -13,7 +13,8 @@ the path; :mod:`pipeline.report` gathers the arrays from the stage artifacts.
 ``obstacle_targets``        experiment 3, Figures 8c/8d: the skills generalised to the nine targets
                             (top, side)
 ``growth``                  every experiment: Algorithm 1's error e per increment
-``log_overview``            ``python -m pipeline.inspect``: a recording's position, button and demonstrations
+``log_overview``            ``python -m pipeline.tools.inspect_logs``: a recording's position, button and
+demonstrations
 ``skill_history``           ``python -m pipeline.skills history``: e per increment across a stored skill's
                             versions, and its network size and first-second error per version
 ==========================  ============================================================================

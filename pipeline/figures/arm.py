@@ -18,7 +18,7 @@ import pybullet as p
 
 from pipeline.figures.common import MM, save
 from pipeline.sim import Arm, ArmGeometry, Placement, inverse
-from pipeline.sim.kinematics import URDF_PATH
+from pipeline.sim.phantom_kinematics import URDF_PATH
 from pipeline.sim.reference import letter_like, obstacle_like
 
 Points = Mapping[str, tuple[np.ndarray, np.ndarray]]  # link -> (frame origin, centre of mass), world

@@ -13,8 +13,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from pipeline import artifacts  # noqa: E402
-from pipeline.obstacle_geometry import Box  # noqa: E402
+from pipeline.geometry.obstacle import Box  # noqa: E402
+from pipeline.runtime import artifacts  # noqa: E402
 
 MM = 1e3
 #: Colours of the paper's figures: demonstration blue, learned skill red.

@@ -1,4 +1,5 @@
-"""The figure of ``python -m pipeline.inspect``: one recording and the demonstrations cut from it."""
+"""The figure of ``python -m pipeline.tools.inspect_logs``: one recording and the demonstrations cut from
+it."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from pathlib import Path
 
 from pipeline.figures.common import plt, save
 from pipeline.logs.haptic_log import HapticLog
-from pipeline.segment import Demonstration
+from pipeline.processing.segment import Demonstration
 
 
 def log_overview(hlog: HapticLog, demos: list[Demonstration], path: Path) -> Path:

@@ -15,7 +15,7 @@ import numpy as np
 
 from pipeline.figures.common import LEARNED, MM, draw_boxes, save
 from pipeline.figures.styles import _blend
-from pipeline.obstacle_geometry import Box
+from pipeline.geometry.obstacle import Box
 
 GROWN_COLOURS = ("darkgreen", "darkblue", "purple", "darkorange")
 

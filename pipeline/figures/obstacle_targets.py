@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from pipeline.figures.common import LEARNED, MM, draw_boxes, save
-from pipeline.obstacle_geometry import Box
+from pipeline.geometry.obstacle import Box
 
 
 def figure(

@@ -20,12 +20,12 @@ One concept per module:
 * :mod:`pipeline.logs.json_codec` -- the JSON sample schema (``HAPTIC_SAMPLE_SCHEMA``) and its codec;
 * :mod:`pipeline.logs.shapes` -- the pose, button, wrench and joints in the message shapes real drivers
   publish;
-* :mod:`pipeline.logs.kinematics` -- device models whose forward kinematics give the pose of a
+* :mod:`pipeline.robots.haptic_devices` -- device models whose forward kinematics give the pose of a
   joints-only log;
 * :mod:`pipeline.logs.reader` -- :func:`~pipeline.logs.reader.read_log`, recording -> ``HapticLog``;
 * :mod:`pipeline.logs.writer` -- :func:`~pipeline.logs.writer.write_log`, ``HapticLog`` -> MCAP file.
 
 Import from the modules (``from pipeline.logs.reader import read_log``); this file re-exports
 nothing, so importing one module does not pull in the others.  The package depends only on
-:mod:`pipeline.errors` within the project.
+:mod:`pipeline.runtime.errors` within the project.
 """

@@ -48,11 +48,11 @@ from mcap.records import Schema
 from rosbags.rosbag1 import Reader as Rosbag1Reader
 from rosbags.rosbag1.reader import Header, RecordType, read_bytes, read_uint32
 
-from pipeline.errors import DataError
 from pipeline.logs.cdr import ros2_decoder
 from pipeline.logs.scan import TopicMessages, scan_file
 from pipeline.logs.stream import BagData, TopicStream, normalise_msgtype
 from pipeline.logs.typestore import Decoder, decoder_for
+from pipeline.runtime.errors import DataError
 
 __all__ = ["FORMS", "open_bag"]
 

@@ -24,9 +24,9 @@ from mcap.records import Message
 from mcap_ros2._dynamic import serialize_dynamic  # the encoder mcap_ros2.writer.Writer uses
 from mcap_ros2.decoder import DecoderFactory as Ros2DecoderFactory
 
-from pipeline.errors import DataError
 from pipeline.logs.haptic_log import BOOL, JOINT_STATE, POSE_STAMPED, WRENCH_STAMPED
 from pipeline.logs.scan import TopicMessages
+from pipeline.runtime.errors import DataError
 
 __all__ = [
     "MSGDEFS",

@@ -23,9 +23,9 @@ import numpy as np
 from mcap.decoder import DecoderFactory as McapDecoderFactory
 from mcap.records import Schema
 
-from pipeline.errors import DataError
 from pipeline.logs.haptic_log import stamp_dict
 from pipeline.logs.stream import TopicStream
+from pipeline.runtime.errors import DataError
 
 __all__ = [
     "HAPTIC_SAMPLE_SCHEMA",

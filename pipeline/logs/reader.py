@@ -10,7 +10,7 @@
    with ``pose_field``), the button from any boolean or integer field (``buttons[0]`` included), the
    wrench and the joints; a JSON MCAP's samples are read by :mod:`pipeline.logs.json_codec`;
 3. a joints-only log gets its pose from the forward kinematics of a device model
-   (:mod:`pipeline.logs.kinematics`);
+   (:mod:`pipeline.robots.haptic_devices`);
 4. everything is put on the two clocks described in :mod:`pipeline.logs.haptic_log`.
 """
 
@@ -22,13 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.errors import DataError
 from pipeline.logs import shapes
 from pipeline.logs.bags import open_bag
 from pipeline.logs.haptic_log import HapticLog, Topics
 from pipeline.logs.json_codec import HAPTIC_SAMPLE_SCHEMA_NAME, button_events, decode_samples
-from pipeline.logs.kinematics import device
 from pipeline.logs.stream import BagData, TopicStream
+from pipeline.robots.haptic_devices import device
+from pipeline.runtime.errors import DataError
 
 __all__ = ["read_log"]
 
@@ -94,7 +94,7 @@ def read_log(
         A dotted path to the Pose/Point/Vector3/Transform inside the pose message; the stylus frame of
         a TFMessage (see :func:`pipeline.logs.shapes.pose_samples`).
     kinematics : str, optional
-        A device model of :data:`pipeline.logs.kinematics.DEVICES`: the pose is its forward kinematics
+        A device model of :data:`pipeline.robots.haptic_devices.DEVICES`: the pose is its forward kinematics
         of the joints topic (drivers that publish no pose).
     msg_paths : sequence of str
         Directories or ``.msg`` files defining message types the recording does not carry.
@@ -175,7 +175,7 @@ def _require(bag: BagData, role: str, names: dict[str, str | None]) -> None:
         key = f"data.topics.{role}"
         raise DataError(
             f"{bag.path}: {role} topic {topic!r} not found (or has no messages); topics in the file: {have}. "
-            f"Set {key} (python -m pipeline.inspect {bag.path} lists them)"
+            f"Set {key} (python -m pipeline.tools.inspect_logs {bag.path} lists them)"
         )
 
 

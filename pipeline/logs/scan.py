@@ -27,7 +27,7 @@ from typing import Any
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 
-from pipeline.errors import DataError
+from pipeline.runtime.errors import DataError
 
 __all__ = [
     "Scan",

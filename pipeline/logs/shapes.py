@@ -3,7 +3,7 @@
 Drivers disagree on how to publish a pose: ``geometry_msgs/msg/PoseStamped`` (the Phantom drivers'
 ``pose``), a TF (``tf2_msgs/msg/TFMessage``, one transform per child frame), a ``TransformStamped``,
 a ``PointStamped``, a pose inside a state message of their own, or only joint states (then
-:mod:`pipeline.logs.kinematics` computes it).  Buttons come as ``std_msgs/msg/Bool``, ``int32
+:mod:`pipeline.robots.haptic_devices` computes it).  Buttons come as ``std_msgs/msg/Bool``, ``int32
 grey_button`` (``omni_msgs/msg/OmniButtonEvent``), or an element of the ``int32[] buttons`` of a
 ``sensor_msgs/msg/Joy`` or a state message.  :func:`pose_samples`, :func:`button_samples`,
 :func:`joint_samples` and :func:`wrench_samples` turn each into arrays.
@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.errors import DataError
 from pipeline.logs.cdr import STAMPED_F64_COUNTS, decode_joint_state_cdr, decode_stamped_f64_cdr
 from pipeline.logs.stream import TopicStream
+from pipeline.runtime.errors import DataError
 
 __all__ = [
     "JOINT_STATE",

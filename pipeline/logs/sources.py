@@ -24,7 +24,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from pipeline.errors import DataError
+from pipeline.runtime.errors import DataError
 
 __all__ = ["BAG_SUFFIXES", "Recording", "expand", "is_rosbag2_dir"]
 

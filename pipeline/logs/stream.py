@@ -48,7 +48,7 @@ class TopicStream:
         clock going backwards must stay visible.
     decode : callable
         ``decode(raw[i])`` -> the message as an object with attribute access.  Raises
-        :class:`pipeline.errors.DataError` naming the file, topic and type when it cannot.
+        :class:`pipeline.runtime.errors.DataError` naming the file, topic and type when it cannot.
     definition : str
         The message definition text used (``ros2msg``/``msg``), ``""`` when not known.
     """

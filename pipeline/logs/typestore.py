@@ -37,8 +37,8 @@ from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_idl, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from pipeline.errors import DataError
 from pipeline.logs.stream import normalise_msgtype
+from pipeline.runtime.errors import DataError
 
 __all__ = [
     "HOW_TO_SUPPLY",

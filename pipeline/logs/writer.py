@@ -1,6 +1,6 @@
 """Write a :class:`HapticLog` as a rosbag2-style (CDR) or JSON MCAP file, deterministically.
 
-Used by :mod:`pipeline.demos` to make ``data/`` and by the tests to make good and bad files.
+Used by :mod:`pipeline.datagen.make_data` to make ``data/`` and by the tests to make good and bad files.
 Determinism is the point: no wall clock is read and messages are ordered by ``(stamp, kind)``,
 so the same log gives the same bytes and ``data/`` can be checked by DVC and by ``cmp``.  The
 message payloads come from :mod:`pipeline.logs.cdr` and :mod:`pipeline.logs.json_codec`.

@@ -26,7 +26,6 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from pipeline import artifacts
 from pipeline.contracts import blends, models, rollouts, scores
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.obstacle import obstacle_skills
@@ -39,6 +38,7 @@ from pipeline.figures import growth
 from pipeline.report import accuracy, obstacle, simulation, skill, styles
 from pipeline.report.markdown import Section, md_table
 from pipeline.report.provenance import command_line, git_commit, overrides_of
+from pipeline.runtime import artifacts
 
 #: Cases listed one by one in the header, the scores table and the growth table; beyond this the
 #: header is cut short, the scores table shows the key metric only and the growth table the median.

@@ -1,4 +1,4 @@
-"""The report's section of a session growing a stored skill (``skill=NAME``, :mod:`pipeline.skill_session`).
+"""The report's section of a session growing a stored skill (``skill=NAME``, :mod:`pipeline.skills.session`).
 
 The experiment's own section needs the base demonstrations, which a stored skill's session does not
 have (its base is the stored version); this one says what was grown from what.  The growth curves, the

@@ -3,7 +3,7 @@ execution."""
 
 from pipeline.sim.arm import Arm, RigidBodyModel, nominal_model, perturbed_urdf
 from pipeline.sim.execute import SimResult, execute
-from pipeline.sim.kinematics import ArmGeometry, forward, inverse, jacobian, joint_plan
+from pipeline.sim.phantom_kinematics import ArmGeometry, forward, inverse, jacobian, joint_plan
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import ObstacleScene, WritingPlane
 

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from pipeline.sim.kinematics import URDF_PATH
+from pipeline.sim.phantom_kinematics import URDF_PATH
 from pipeline.sim.structure import ArmStructure, read_structure
 
 GRAVITY = (0.0, 0.0, -9.81)

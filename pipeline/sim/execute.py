@@ -19,8 +19,8 @@ from idmp.control.envelope import Envelope
 from idmp.control.rbf import IncrementalRBF
 from idmp.control.tracking_metrics import cartesian_rmse, outside_envelope, tracking_summary
 from pipeline.sim.arm import nominal_model
-from pipeline.sim.kinematics import ArmGeometry, forward
 from pipeline.sim.loop import run_loop
+from pipeline.sim.phantom_kinematics import ArmGeometry, forward
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import WritingPlane
 from pipeline.sim.world import CommandedPlan, close_world, commanded_plan, open_world, resample

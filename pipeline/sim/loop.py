@@ -26,7 +26,6 @@ from idmp.control._jit import HAVE_NUMBA
 from idmp.control.controllers import Controller, Plan
 from idmp.control.kernels import CompiledLaw
 from pipeline.sim.arm import Arm, RigidBodyModel
-from pipeline.sim.kinematics import ArmGeometry, jacobian_transpose_kernel
 from pipeline.sim.loop_kernel import (
     COLUMNS,
     DIVERGED,
@@ -38,6 +37,7 @@ from pipeline.sim.loop_kernel import (
     run_table,
     unpack_run,
 )
+from pipeline.sim.phantom_kinematics import ArmGeometry, jacobian_transpose_kernel
 from pipeline.sim.plan_cache import PlanTermsCache
 from pipeline.sim.scenes import WritingPlane, contact_force
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from idmp.control._jit import maybe_njit, specialised
 from idmp.control.kernels import CompiledLaw, ct_command_row, nn_law_row, pd_law_row
-from pipeline.sim.kinematics import ArmGeometry, jacobian_transpose_into
+from pipeline.sim.phantom_kinematics import ArmGeometry, jacobian_transpose_into
 
 #: Column slices of the run table, (T, 24): the checks' inputs (written before the loop), then the log.
 COLUMNS = {

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from pipeline.sim.kinematics import ArmGeometry
+from pipeline.sim.phantom_kinematics import ArmGeometry
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import WritingPlane
 from pipeline.sim.world import close_world, commanded_plan, open_world

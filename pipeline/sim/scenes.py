@@ -7,7 +7,7 @@ so ``tau_e - tau^_e`` is non-zero, as (32) assumes.
 
 The pen tip's end-effector point is the centre of its collision sphere (radius ``r`` from the URDF);
 the table top is drawn ``r`` below the task plane so that the pen touches when the tip point is at
-``z = 0``.  The obstacle keeps the task-frame geometry of :mod:`pipeline.obstacle_geometry` (cubes
+``z = 0``.  The obstacle keeps the task-frame geometry of :mod:`pipeline.geometry.obstacle` (cubes
 on ``z in [0, 0.02 h]``, the lip on top): that module is the one source of the experiment-3 numbers
 (the demonstration generator uses it too); the names below are views of it kept for callers.
 """
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from pipeline.obstacle_geometry import OBSTACLE, obstacle_boxes
+from pipeline.geometry.obstacle import OBSTACLE, obstacle_boxes
 from pipeline.sim.placement import Placement
 
 CUBE_SIZE = OBSTACLE.cube

@@ -13,7 +13,7 @@ import pybullet as p
 from scipy.interpolate import CubicSpline
 
 from pipeline.sim.arm import GRAVITY, Arm
-from pipeline.sim.kinematics import ArmGeometry, UnreachableError, joint_plan
+from pipeline.sim.phantom_kinematics import ArmGeometry, UnreachableError, joint_plan
 from pipeline.sim.placement import Placement
 from pipeline.sim.scenes import WritingPlane
 

@@ -148,7 +148,7 @@ def history(store: SkillStore, name: str) -> list[HistoryRow]:
     ------
     UnknownSkill
         If the store holds no version of ``name``.
-    pipeline.errors.DataError
+    pipeline.runtime.errors.DataError
         If a version is damaged (named with its file).
     """
     versions = store.versions(name)

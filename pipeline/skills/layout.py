@@ -31,7 +31,7 @@ import numpy as np
 
 import idmp
 from pipeline.contracts.scores import COLUMNS
-from pipeline.errors import ConfigError, DataError
+from pipeline.runtime.errors import ConfigError, DataError
 
 FORMAT = "pipeline.skills/1"
 MODEL = "model.npz"
@@ -61,7 +61,7 @@ class SkillRef:
 
 
 def check_name(name: str) -> str:
-    """``name`` if it may name a skill, else :class:`~pipeline.errors.ConfigError` saying the form."""
+    """``name`` if it may name a skill, else :class:`~pipeline.runtime.errors.ConfigError` saying the form."""
     if not isinstance(name, str) or not NAME_RE.fullmatch(name):
         raise ConfigError(f"bad skill name {name!r}: expected {REF_FORM}")
     return name
@@ -81,7 +81,7 @@ def parse_ref(text: str | SkillRef) -> SkillRef:
 
     Raises
     ------
-    pipeline.errors.ConfigError
+    pipeline.runtime.errors.ConfigError
         Naming ``text`` and the expected form: a name with other characters or a leading dot, a
         version that is not ``v`` and a number >= 1 without leading zeros.
     """
@@ -179,7 +179,7 @@ def read_version(directory: Path, name: str | None = None, version: int | None =
 
     Raises
     ------
-    pipeline.errors.DataError
+    pipeline.runtime.errors.DataError
         Naming the version and the file: a missing or unreadable manifest, a file it lists that is
         missing or differs (size, sha256), a file it does not list, a manifest of another version.
     """

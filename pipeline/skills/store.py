@@ -36,8 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from pipeline import artifacts
-from pipeline.errors import ConfigError
+from pipeline.runtime import artifacts
+from pipeline.runtime.errors import ConfigError
 from pipeline.skills.layout import (
     MANIFEST,
     MODEL,
@@ -152,7 +152,7 @@ class SkillStore:
         ------
         UnknownSkill
             For a name or version the store does not hold (or that was removed), listing what it holds.
-        pipeline.errors.DataError
+        pipeline.runtime.errors.DataError
             For a damaged version, naming it and the file (see :func:`read_version`).
         """
         ref = parse_ref(ref)
@@ -210,7 +210,7 @@ class SkillStore:
         ------
         UnknownSkill
             If ``parent`` is not a version of ``name``.
-        pipeline.errors.DataError
+        pipeline.runtime.errors.DataError
             If ``model``, ``network`` or ``scores`` is not what it should be (named).
         """
         check_name(name)

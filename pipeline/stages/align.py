@@ -1,8 +1,8 @@
 """Stage ``align``: raw demonstrations -> clean uniform trajectories, and the experiment's tasks.
 
-Every demonstration is aligned by :func:`pipeline.preprocess.align` (``conf/align``).  For a
+Every demonstration is aligned by :func:`pipeline.processing.preprocess.align` (``conf/align``).  For a
 multi-style experiment (``exp.kind=styles``) the base and the style demonstrations are then mapped onto
-a common start and goal (:func:`pipeline.preprocess.align_styles`), which the common features of
+a common start and goal (:func:`pipeline.processing.preprocess.align_styles`), which the common features of
 (25)-(29) presuppose.
 
 Besides the trajectories the stage writes the experiment as data, the :class:`~pipeline.contracts.plan.Plan`:
@@ -18,14 +18,14 @@ from pathlib import Path
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
-from pipeline import preprocess
 from pipeline.contracts import demos as demos_contract
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.plan import Kind, Plan, Task, demo_id
 from pipeline.contracts.stage import StageContext
-from pipeline.errors import DataError
-from pipeline.progress import progress
-from pipeline.recording import grouped, log_task_frames, log_trace, spatial3d_per_group
+from pipeline.processing import preprocess
+from pipeline.runtime.errors import DataError
+from pipeline.runtime.progress import progress
+from pipeline.viz.recording import grouped, log_task_frames, log_trace, spatial3d_per_group
 
 log = logging.getLogger(__name__)
 

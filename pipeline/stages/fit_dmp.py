@@ -29,16 +29,18 @@ import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
 import idmp
-from pipeline import artifacts
 from pipeline.contracts import models, rollouts
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.rollouts import Method, Rollout, method_label
 from pipeline.contracts.stage import StageContext
-from pipeline.model_factory import make, rollout_to
-from pipeline.preprocess import AlignedDemo
-from pipeline.progress import progress
-from pipeline.recording import (
+from pipeline.processing.models import make, rollout_to
+from pipeline.processing.preprocess import AlignedDemo
+from pipeline.runtime import artifacts
+from pipeline.runtime.progress import progress
+from pipeline.skills.history import history
+from pipeline.skills.store import SkillRef, SkillStore, StoredVersion
+from pipeline.viz.recording import (
     REFERENCE,
     colour,
     log_path,
@@ -47,8 +49,6 @@ from pipeline.recording import (
     log_trace,
     spatial3d_per_group,
 )
-from pipeline.skills.history import history
-from pipeline.skills.store import SkillRef, SkillStore, StoredVersion
 
 log = logging.getLogger(__name__)
 

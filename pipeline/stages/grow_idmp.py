@@ -31,19 +31,19 @@ import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
 import idmp
-from pipeline import artifacts
 from pipeline.contracts import blends, models, rollouts
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.blends import Blend
 from pipeline.contracts.plan import Kind, Task
 from pipeline.contracts.rollouts import Method, Rollout, method_label, placement_suffix
 from pipeline.contracts.stage import StageContext
-from pipeline.errors import DataError
-from pipeline.model_factory import make, rollout_to
-from pipeline.parallel import map_ordered
-from pipeline.preprocess import AlignedDemo
-from pipeline.progress import progress, shown
-from pipeline.recording import (
+from pipeline.processing.models import make, rollout_to
+from pipeline.processing.preprocess import AlignedDemo
+from pipeline.runtime import artifacts
+from pipeline.runtime.errors import DataError
+from pipeline.runtime.parallel import map_ordered
+from pipeline.runtime.progress import progress, shown
+from pipeline.viz.recording import (
     REFERENCE,
     colour,
     log_path,

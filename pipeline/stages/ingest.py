@@ -15,14 +15,14 @@ from pathlib import Path
 import rerun.blueprint as rrb
 from omegaconf import DictConfig
 
-from pipeline import segment
 from pipeline.contracts import demos as demos_contract
 from pipeline.contracts.stage import StageContext
-from pipeline.errors import DataError
 from pipeline.logs.sources import Recording, expand
-from pipeline.progress import progress
-from pipeline.reading import read_recording
-from pipeline.recording import grouped, log_pen_frames, log_task_frames, log_trace, spatial3d_per_group
+from pipeline.processing import segment
+from pipeline.processing.data_section import read_recording
+from pipeline.runtime.errors import DataError
+from pipeline.runtime.progress import progress
+from pipeline.viz.recording import grouped, log_pen_frames, log_task_frames, log_trace, spatial3d_per_group
 
 log = logging.getLogger(__name__)
 

@@ -1,0 +1,431 @@
+"""Stage ``simulate``: execute the planned skills on the simulated arm, torque-controlled at 1 kHz.
+
+Which trajectories (read from the artifacts of ``align``, ``fit_dmp`` and ``grow_idmp``):
+
+* ``sim.goals=demo``: every grown skill's rollout as ``grow_idmp`` wrote it (experiment 1: each case;
+  experiment 2: every learned style of the multi-style skill), goal = the plan's last point;
+* ``sim.goals=obstacle_targets`` (experiment 3): every grown skill generalised by its goal ``g`` to each
+  of the nine targets of :mod:`pipeline.geometry.obstacle` (cases ``<case>_t<k>``, k = 0..8 by y);
+* ``sim.include_base``: the base DMP first, the same way (experiment 3: the 1-block skill);
+* ``sim.cases`` restricts the cases (the ``quick`` default executes one); a name that matches no case
+  is a warning, in the log and in the report (``summary.json``'s ``warnings``), naming the cases there are.
+
+Each trajectory is executed with every controller of ``controller.methods``, in the scene ``sim.scene``
+(writing plane; or plane plus the obstacle of the task's ``n_blocks`` cubes), against a nominal model
+with ``sim.model_error`` relative error.  ``incremental_nn`` carries its network from each trajectory to
+the next, in the order above (1 -> 2 -> 3 blocks; w -> z -> k -> l); ``incremental_nn_scratch`` is the
+same controller from an empty network every time, the comparison that shows what the reuse buys.
+
+Every plan is checked against the arm's workspace before anything is simulated; an unreachable point
+is a :class:`UnreachableTargetError` naming case, sample, time and point (the app prints it, exit 2).
+Artifacts: :mod:`pipeline.contracts.runs`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+from omegaconf import DictConfig, OmegaConf
+
+from idmp.control import ControllerKind, Envelope, IncrementalRBF
+from idmp.control import make_controller as make_library_controller
+from pipeline.contracts import models, rollouts, runs
+from pipeline.contracts import plan as plan_contract
+from pipeline.contracts.rollouts import Method
+from pipeline.contracts.runs import Controller, RunEntry, library_kind, target_case
+from pipeline.contracts.stage import StageContext
+from pipeline.geometry.obstacle import OBSTACLE
+from pipeline.processing.models import generalise, rollout_to
+from pipeline.runtime import artifacts
+from pipeline.runtime.errors import DataError
+from pipeline.runtime.parallel import map_ordered
+from pipeline.sim import ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse
+from pipeline.sim.arm import nominal_model
+from pipeline.sim.phantom_kinematics import UnreachableError
+from pipeline.sim.placement import Anchor
+from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
+from pipeline.sim.world import CommandedPlan, commanded_plan
+from pipeline.stages.simulate import views as sim_views
+
+log = logging.getLogger(__name__)
+#: What a run's ``previous`` names when its network came from the store (not from a run of this one).
+STORED = "stored skill"
+
+ROOT = "/sim"
+
+
+class UnreachableTargetError(DataError):
+    """A planned point outside the arm's reachable workspace (found before any simulation)."""
+
+
+@dataclass
+class Trajectory:
+    """One planned pen-tip path (task frame, metres) to execute."""
+
+    case: str
+    skill: str
+    t: np.ndarray
+    x: np.ndarray
+    goal: np.ndarray
+    n_blocks: int | None
+    target_index: int | None = None
+
+
+def _as3d(x: np.ndarray) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    return x if x.shape[1] == 3 else np.hstack([x, np.zeros((len(x), 3 - x.shape[1]))])
+
+
+def select_cases(trajs: list[Trajectory], cases: list[str] | None) -> tuple[list[Trajectory], list[str]]:
+    """The trajectories ``sim.cases`` names (a skill, or one of its target cases), in order, and a
+    warning for each name that matches none, or for all of them when nothing is left to simulate."""
+    if not cases:
+        return trajs, []
+    wanted = list(dict.fromkeys(str(c) for c in cases))
+    kept = [tr for tr in trajs if tr.skill in wanted or tr.case in wanted]
+    names = {n for tr in trajs for n in (tr.skill, tr.case)}
+    unmatched = [c for c in wanted if c not in names]
+    if not unmatched:
+        return kept, []
+    skills = list(dict.fromkeys(tr.skill for tr in trajs))
+    targets = any(tr.case != tr.skill for tr in trajs)
+    available = (", ".join(skills) or "none") + (" (each also as <case>_t<k>, k = 0..8)" if targets else "")
+    if not kept:
+        return kept, [
+            f"sim.cases = [{', '.join(wanted)}] matches none of this experiment's cases ({available}): "
+            "nothing was simulated; name some of them, or sim.cases=null for all"
+        ]
+    return kept, [f"sim.cases names {unmatched}, which match no case of this experiment ({available})"]
+
+
+def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
+    """The plans to execute, in execution (and weight-reuse) order, and the warnings of
+    :func:`select_cases`."""
+    sim = ctx.cfg.sim
+    aligned = plan_contract.load_aligned(ctx.input("align"))
+    plan = plan_contract.load_plan(ctx.input("align"))
+    tasks = plan.tasks
+    obstacle = sim.scene.value == "obstacle"
+    by_targets = sim.goals.value == "obstacle_targets"
+
+    def height(case: str, n_blocks: int | None) -> int | None:
+        if not obstacle:
+            return None
+        if n_blocks is None:
+            raise DataError(
+                f"simulate: sim.scene=obstacle needs the height of case {case!r}: add it to exp.blocks"
+            )
+        return n_blocks
+
+    def generalised(case: str, model: Any, t: np.ndarray, x: np.ndarray, h: int | None) -> list[Trajectory]:
+        if not by_targets:
+            y = _as3d(rollout_to(model, t, x))
+            return [Trajectory(case, case, t, y, y[-1].copy(), h)]
+        targets = OBSTACLE.targets()
+        plans = generalise(model, t, x[0], targets)
+        return [
+            Trajectory(target_case(case, k), case, t, _as3d(y), np.asarray(g, dtype=float), h, k)
+            for k, (y, g) in enumerate(zip(plans, targets))
+        ]
+
+    out: list[Trajectory] = []
+    # A stored skill's session executes what it stores: the base DMP when it creates the skill (v1),
+    # the grown skill when it grows one (whose base, the stored version, has no demonstrations here).
+    if (sim.include_base or plan.creates_skill) and tasks and tasks[0].base:
+        task0 = tasks[0]
+        demo = aligned[task0.base[0]]
+        base = models.load_model(ctx.input("fit_dmp"), task0.case)
+        out += generalised(
+            task0.base_name, base, demo.t, demo.x, height(task0.base_name, task0.base_n_blocks)
+        )
+    grown: dict[str, rollouts.Rollout] = {}
+    for r in rollouts.load(ctx.input("grow_idmp"), with_history=False):
+        if r.method is Method.idmp:
+            grown.setdefault(r.case, r)  # the first placement's skill
+    for task in [] if plan.creates_skill else tasks:
+        r = grown.get(task.case)
+        if r is None:
+            continue
+        h = height(task.case, task.n_blocks)
+        if by_targets:
+            skill = models.load_model(ctx.input("grow_idmp"), task.case)
+            out += generalised(task.case, skill, r.t, _as3d(r.target), h)
+        else:
+            y = _as3d(r.y)
+            out.append(Trajectory(task.case, task.case, r.t, y, y[-1].copy(), h))
+    if sim.anchor == Anchor.goal:  # each skill's task frame moved to its goal (recordings in a device frame)
+        out = [dataclasses.replace(tr, x=tr.x - tr.goal, goal=np.zeros(3)) for tr in out]
+    return select_cases(out, None if sim.cases is None else list(sim.cases))
+
+
+def make_scene(traj: Trajectory, sim: DictConfig) -> WritingPlane | ObstacleScene:
+    contact = {k: v for k, v in OmegaConf.to_container(sim.contact, resolve=True).items() if v is not None}
+    if traj.n_blocks is None:
+        return WritingPlane(**contact)
+    return ObstacleScene(n_blocks=traj.n_blocks, **contact)
+
+
+def make_placement(sim: DictConfig) -> Placement:
+    p = sim.placement
+    return Placement(tuple(float(v) for v in p.translation), float(p.yaw), float(p.scale))
+
+
+def check_reachable(trajs: list[Trajectory], sim: DictConfig) -> None:
+    """Every planned point in reach, or an error naming case, sample, time and point -- before any
+    simulation."""
+    geom, placement = ArmGeometry.from_urdf(), make_placement(sim)
+    for traj in trajs:
+        x_cmd = make_scene(traj, sim).command(traj.x)
+        try:
+            inverse(placement.to_world(x_cmd), geom)
+        except UnreachableError as err:
+            i = err.index
+            raise UnreachableTargetError(
+                f"simulate: case {traj.case!r}: plan sample {i} "
+                f"(t = {traj.t[i] - traj.t[0]:.3f} s, task-frame "
+                f"point {np.round(x_cmd[i], 5).tolist()} m) is outside the arm's reachable workspace with "
+                f"sim.placement translation={list(placement.translation)} yaw={placement.yaw:.4f} "
+                f"scale={placement.scale}: {err}"
+            ) from None
+
+
+def make_controller(method: Controller, cfg: DictConfig, network: Any = None) -> Any:
+    """A controller of :mod:`idmp.control` from ``conf/controller``; ``network`` for the NN methods."""
+    c = OmegaConf.to_container(cfg.controller, resolve=True)
+    kind = library_kind(method)
+    if kind in (ControllerKind.adaptive_nn, ControllerKind.incremental_nn):  # gains of controller.nn
+        gains = dict(c["nn"])
+        n_lattice = gains.pop("n_lattice")
+        extra = {"n_lattice": n_lattice} if kind.value == "adaptive_nn" else {}
+        return make_library_controller(
+            kind.value, envelope=c["envelope"], gains=gains, network=network, **extra
+        )
+    return make_library_controller(kind.value, **c[kind.value])
+
+
+def _arrays(res: Any, goal: np.ndarray, gain: float, every: int) -> dict[str, np.ndarray]:
+    """A run's arrays, with the recording's copy at ``sim.record_hz`` (every ``every``-th step)."""
+    arrays = {name: getattr(res, name) for name in runs.RUN_ARRAYS}
+    return {**arrays, **runs.view_arrays(arrays, every), "goal": goal, "force_gain": np.array(gain)}
+
+
+@dataclass
+class Done:
+    """One executed run, as a worker hands it back."""
+
+    entry: RunEntry
+    timing: dict[str, float]
+    message: str
+    network: Any  # the controller's network after the run (None without one)
+
+
+def _execute_one(
+    ctx: StageContext,
+    traj: Trajectory,
+    scene: Any,
+    method: Controller,
+    model: Any,
+    network: Any,
+    commanded: CommandedPlan,
+) -> Any:
+    sim = ctx.cfg.sim
+    try:
+        return execute(
+            traj.t,
+            traj.x,
+            scene,
+            make_controller(method, ctx.cfg, network),
+            placement=make_placement(sim),
+            dt=float(sim.dt),
+            progress=ctx.progress and ctx.jobs == 1,
+            model=model,
+            envelope=Envelope(**OmegaConf.to_container(ctx.cfg.controller.envelope, resolve=True)),
+            q0_offset=np.asarray(sim.q0_offset, dtype=float),
+            tau_max=float(sim.tau_max),
+            stop_on_violation=bool(sim.stop_on_violation),
+            max_error=float(sim.max_error),
+            check_every=int(sim.check_every),
+            solver_iterations=int(sim.solver_iterations),
+            commanded=commanded,
+        )
+    except UnreachableError as err:  # the resampled plan left the workspace between samples
+        raise UnreachableTargetError(f"simulate: case {traj.case!r}: {err}") from None
+
+
+@functools.cache
+def _geometry() -> ArmGeometry:
+    return ArmGeometry.from_urdf()
+
+
+@functools.cache
+def _nominal(model_error: float, model_seed: int) -> PlanTermsCache:
+    """The nominal model of this process, kept open for the process's life: building one (a pybullet
+    world) per group would cost more than many runs; its plan terms are reused bit for bit."""
+    return PlanTermsCache(nominal_model(model_error, model_seed))
+
+
+def _commanded(ctx: StageContext, traj: Trajectory) -> CommandedPlan:
+    """The trajectory's plan as every run of it commands it (the same in each scene built for it)."""
+    sim = ctx.cfg.sim
+    return commanded_plan(
+        traj.t, traj.x, make_scene(traj, sim), make_placement(sim), float(sim.dt), _geometry()
+    )
+
+
+def plan_terms(ctx: StageContext, traj: Trajectory) -> tuple[bytes, Terms]:
+    """The nominal model's terms along a trajectory's commanded joint plan (what the controllers'
+    ``prepare`` asks the model for), computed once for every process that executes it."""
+    sim = ctx.cfg.sim
+    cp = _commanded(ctx, traj)
+    return plan_key(cp.q, cp.qd), _nominal(float(sim.model_error), int(sim.model_seed)).terms(cp.q, cp.qd)
+
+
+def run_group(
+    ctx: StageContext,
+    trajs: list[Trajectory],
+    methods: list[Controller],
+    carry: bool,
+    terms: list[tuple[bytes, Terms]],
+    initial: dict[str, np.ndarray] | None = None,
+) -> list[Done]:
+    """Execute every (trajectory, controller) of the group, trajectory by trajectory, with the nominal
+    model and the plans' ``terms``; ``carry``: each run starts from the network the run before it
+    learned (``incremental_nn``, skill to skill), the first from ``initial`` (a stored skill's network,
+    as :meth:`idmp.control.IncrementalRBF.state` gave it) if given."""
+    sim = ctx.cfg.sim
+    model = _nominal(float(sim.model_error), int(sim.model_seed))
+    for key, known in terms:
+        model.add(key, known)
+    done: list[Done] = []
+    carried: Any = None if initial is None else IncrementalRBF.from_state(initial)
+    previous: str | None = None if initial is None else STORED
+    for traj in trajs:
+        commanded = _commanded(ctx, traj)  # once for all its controllers
+        for method in methods:
+            scene = make_scene(traj, sim)
+            res = _execute_one(ctx, traj, scene, method, model, carried if carry else None, commanded)
+            # the goal as commanded: on the plane the pen is pressed press_depth into it, as on the path
+            goal = scene.command(traj.goal[None])[0]
+            flags = {
+                "completed": res.completed,
+                "diverged": res.diverged,
+                "violated": res.violated,
+                "collisions": res.collisions,
+                "has_obstacle": traj.n_blocks is not None,
+            }
+            name = runs.run_file(traj.case, method.value)
+            arrays = _arrays(res, goal, scene.estimate_gain, sim_views.record_every(sim))
+            runs.save_run(ctx.out / name, arrays, flags)
+            network = res.network
+            entry = RunEntry(
+                traj.case,
+                traj.skill,
+                method.value,
+                name,
+                "plane" if traj.n_blocks is None else "obstacle",
+                traj.n_blocks,
+                traj.target_index,
+                traj.goal.tolist(),
+                int(len(res.t)),
+                res.completed,
+                res.diverged,
+                res.violated,
+                int(res.collisions),
+                network.n_centres if network is not None else 0,
+                previous if carry and carried is not None else None,
+            )
+            message = (
+                f"{traj.case} {method.value}: {len(res.t)} steps, RMSE "
+                f"{res.metrics.get('cartesian_rmse_plan', float('nan')) * 1e3:.3f} mm, "
+                f"{'violated the envelope' if res.violated else 'inside the envelope'}"
+                f"{'' if res.completed else (', DIVERGED' if res.diverged else ', stopped early')}, "
+                f"{res.wall_time:.2f} s (RTF {res.rtf:.1f})"
+            )
+            timing = {"wall_s": res.wall_time, "rtf": res.rtf}
+            done.append(Done(entry, timing, message, network if carry else None))
+            if carry:
+                carried = network
+        previous = traj.case
+    return done
+
+
+def run(ctx: StageContext) -> list[Path]:
+    sim = ctx.cfg.sim
+    methods = [Controller(m) for m in ctx.cfg.controller.methods]
+    for m in methods:
+        make_controller(m, ctx.cfg)  # inconsistent gains fail before any work
+    trajs, warnings = trajectories(ctx) if sim.enabled else ([], [])
+    for warning in warnings:
+        log.warning("simulate: %s", warning)
+    log.info(
+        "simulate: %d trajectories x %d controllers (%s)",
+        len(trajs),
+        len(methods),
+        ", ".join(m.value for m in methods),
+    )
+    check_reachable(trajs, sim)
+    started = time.perf_counter()
+    # Independent groups: incremental_nn's chain over every trajectory (its network is carried from
+    # one to the next) first, so it starts at once, then every trajectory's other controllers.
+    chained = [m for m in methods if m is Controller.incremental_nn]
+    others = [m for m in methods if m is not Controller.incremental_nn]
+    # The nominal model's terms of each plan, computed once (they cost more than a run) for all groups.
+    terms = map_ordered(
+        plan_terms,
+        [(ctx, traj) for traj in trajs],
+        jobs=ctx.jobs,
+        desc="simulate: plan terms",
+        unit="plan",
+        enabled=ctx.progress,
+    )
+    initial = models.load_stored_network(ctx.input("fit_dmp"))
+    if initial is not None:
+        log.info(
+            "simulate: incremental_nn starts from the stored skill's network (%d centres)",
+            len(initial["centres"]),
+        )
+    groups = ([(ctx, trajs, chained, True, terms, initial)] if chained and trajs else []) + (
+        [(ctx, [traj], others, False, [known]) for traj, known in zip(trajs, terms)] if others else []
+    )
+    results = map_ordered(
+        run_group, groups, jobs=ctx.jobs, desc="simulate", unit="group", enabled=ctx.progress
+    )
+    chain = results[0] if chained and trajs else []
+    rest = iter(results[1:] if chained and trajs else results)
+    by_run: dict[tuple[str, str], Done] = {(d.entry.case, d.entry.controller): d for d in chain}
+    for group in rest:
+        by_run.update({(d.entry.case, d.entry.controller): d for d in group})
+    ordered = [by_run[(traj.case, m.value)] for traj in trajs for m in methods]
+    for d in ordered:
+        log.info("simulate: %s", d.message)
+    outputs = [ctx.out / d.entry.file for d in ordered]
+    if chain:
+        state = chain[-1].network.state()
+        outputs.append(artifacts.write_with(ctx.out / runs.NETWORK, lambda tmp: np.savez(tmp, **state)))
+    outputs.append(
+        runs.save_summary(ctx.out, [m.value for m in methods], [d.entry for d in ordered], warnings)
+    )
+    timings: dict[str, dict[str, float]] = {f"{d.entry.case}/{d.entry.controller}": d.timing for d in ordered}
+    timings["total_s"] = {"wall_s": time.perf_counter() - started}
+    outputs.append(artifacts.save_json(ctx.out / runs.TIMINGS, timings))
+    log.info("simulate: %d runs in %.1f s", len(ordered), time.perf_counter() - started)
+    return outputs
+
+
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
+    """``/sim/<case>/...``: every executed run (:func:`pipeline.stages.simulate.views.record`)."""
+    sim_views.record(rec, stage_dir, cfg, ROOT)
+
+
+def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+    """One sub-tab per executed trajectory (:func:`pipeline.stages.simulate.views.views`)."""
+    return sim_views.views(stage_dir, cfg, ROOT)

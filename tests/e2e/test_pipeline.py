@@ -1,0 +1,231 @@
+"""End to end through ``python -m pipeline``, as a user runs it, on a small configuration."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from pipeline.contracts import plan as plan_contract
+from pipeline.registry import NAMES as STAGE_NAMES
+from pipeline.runtime.rundir import MissingInputError
+from tests.conftest import InProcess, Pipeline
+
+pytestmark = pytest.mark.slow
+
+METRICS = {"mse_mm2", "rmse_m", "max_dev_mm", "dtw_mm", "jerk_m2_s5", "n_params", "increments", "final_e_m"}
+SIM_METRICS = {
+    "joint_rms_rad",
+    "joint_max_rad",
+    "rmse_m",
+    "envelope_violations",
+    "violation_s",
+    "contact_force_err_n",
+    "collisions",
+    "goal_error_m",
+    "first_second_rmse_m",
+    "completed",
+}
+
+
+def _scores(run_dir: Path) -> list[dict[str, str]]:
+    with open(run_dir / "scores.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        assert reader.fieldnames == ["experiment", "case", "method", "metric", "value"]
+        return list(reader)
+
+
+def test_stage_all_writes_scores_metrics_and_every_stage(finished_run: Path) -> None:
+    rows = _scores(finished_run)
+    assert {r["case"] for r in rows} == {"Angle", "A"}
+    # the quick default executes Angle with pd and incremental_nn (stage simulate)
+    assert {r["method"] for r in rows} == {
+        "dmp",
+        "dmp_plus",
+        "dmp_equal_params",
+        "idmp",
+        "pd",
+        "incremental_nn",
+    }
+    assert {r["experiment"] for r in rows} == {"quick"}
+    assert METRICS <= {r["metric"] for r in rows}
+    assert SIM_METRICS <= {r["metric"] for r in rows if r["method"] == "pd"}
+    assert not any(r["metric"].endswith("fit_s") for r in rows)  # wall times are in score/timings.json
+    timings = json.loads((finished_run / "score" / "timings.json").read_text())
+    assert "Angle/idmp" in timings["fit_s"] and "Angle/pd" in timings["simulate"]
+    assert all(math.isfinite(float(r["value"])) for r in rows)
+    increments = {
+        r["case"]: float(r["value"]) for r in rows if r["method"] == "idmp" and r["metric"] == "increments"
+    }
+    assert increments == {"Angle": 3.0, "A": 3.0}
+    metrics = json.loads((finished_run / "metrics.json").read_text())
+    assert all(isinstance(v, (int, float)) for v in metrics.values())
+    assert metrics["idmp/increments"] == 3.0
+    for stage in STAGE_NAMES:
+        assert (finished_run / stage / "done.json").exists(), stage
+    assert (finished_run / "recording.rrd").stat().st_size > 0
+    assert (finished_run / "pipeline.log").read_text().count("done in") == len(STAGE_NAMES)
+
+
+def test_one_stage_reuses_the_earlier_stages_artifacts(inprocess: InProcess) -> None:
+    run_dir = inprocess("default", "stage=[ingest,align,fit_dmp]")
+    before = (run_dir / "fit_dmp" / "done.json").read_text()
+    inprocess("default", "stage=grow_idmp")
+    inprocess("default", "stage=simulate")
+    inprocess("default", "stage=score")
+    assert (run_dir / "fit_dmp" / "done.json").read_text() == before  # not re-run
+    assert (run_dir / "scores.csv").exists()
+    # A new idmp setting is a new run dir; it adopts ingest/align/fit_dmp, which do not depend on idmp.
+    other = inprocess("increments2", "stage=[grow_idmp,simulate,score]", "idmp.max_increments=2")
+    assert json.loads((other / "fit_dmp" / "done.json").read_text()) == json.loads(before)
+    assert json.loads((other / "metrics.json").read_text())["idmp/increments"] == 2.0
+    # ... but not when what fit_dmp depends on differs
+    with pytest.raises(MissingInputError, match="Run stage 'fit_dmp' first"):
+        inprocess("kernels7", "stage=grow_idmp", "dmp.n_kernels=7")
+
+
+def test_missing_input_names_the_stage_to_run_first(pipeline: Pipeline) -> None:
+    proc = pipeline("stage=grow_idmp", check=False)
+    assert proc.returncode != 0
+    assert "Run stage 'ingest' first" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_rerunning_a_stage_invalidates_what_was_built_on_it(inprocess: InProcess) -> None:
+    run_dir = inprocess("default", "stage=[ingest,align,fit_dmp,grow_idmp]")
+    assert not (run_dir / "scores.csv").exists()
+    inprocess("default", "stage=[grow_idmp,simulate,score]")
+    assert (run_dir / "scores.csv").exists()
+    inprocess("default", "stage=fit_dmp")
+    assert not (run_dir / "grow_idmp" / "done.json").exists()
+    assert not (run_dir / "scores.csv").exists() and not (run_dir / "metrics.json").exists()  # no stale table
+    with pytest.raises(MissingInputError, match="stage 'grow_idmp'"):
+        inprocess("default", "stage=score")
+
+
+def test_an_interrupted_stage_leaves_nothing_a_later_stage_takes_for_complete(
+    inprocess: InProcess, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    run_dir = inprocess("default", "stage=[ingest,align,fit_dmp]")
+    import pipeline.stages.grow_idmp as grow
+
+    def crash(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(grow, "errors_csv", crash)  # dies after the skills, before the marker
+    with pytest.raises(KeyboardInterrupt):
+        inprocess("default", "stage=grow_idmp")
+    assert (run_dir / "grow_idmp" / "rollouts.npz").exists() and not (
+        run_dir / "grow_idmp" / "done.json"
+    ).exists()
+    assert not list(run_dir.rglob(".*.tmp-*"))
+    with pytest.raises(MissingInputError):
+        inprocess("default", "stage=score")
+
+
+def test_two_runs_give_identical_scores(finished_run: Path, pipeline: Pipeline) -> None:
+    """scores.csv and metrics.json, simulated runs included, are byte-for-byte reproducible (wall times
+    live in score/timings.json)."""
+    pipeline("stage=all")
+    (again,) = pipeline.run_dirs()
+    for name in ("scores.csv", "metrics.json"):
+        assert (again / name).read_bytes() == (finished_run / name).read_bytes(), name
+    assert again.name == finished_run.name  # same overrides -> same run dir name
+
+
+def test_joblib_sweep_gives_one_run_dir_per_variant_and_compare_reads_them(
+    pipeline: Pipeline, tmp_path: Path
+) -> None:
+    sweep = tmp_path / "sweep"
+    pipeline(
+        "hydra/launcher=joblib",
+        "hydra.launcher.n_jobs=2",
+        "idmp.max_increments=1,3",
+        f"hydra.sweep.dir={sweep}",
+        multirun=True,
+    )
+    variants = sorted(p.parent for p in sweep.rglob("scores.csv") if p.parent.name != "score")
+    assert len(variants) == 2
+    assert len({v.name for v in variants}) == 2
+    from pipeline.tools.compare import compare
+
+    files = compare(sweep, "mse_mm2")
+    assert files["png"].stat().st_size > 1000
+    md = files["md"].read_text()
+    assert "idmp.max_increments" in md and "| 1 |" in md and "| 3 |" in md
+    assert "idmp.max_increments" in files["csv"].read_text().splitlines()[0]
+
+
+def test_bad_input_data_is_a_clean_error(pipeline: Pipeline) -> None:
+    proc = pipeline("data.files=[no/such/log.mcap]", check=False)
+    assert proc.returncode != 0
+    assert "no/such/log.mcap: no such file" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "experiment, folder, cases, methods, sim",
+    [
+        ("letters", "letters", {"w", "z", "k", "l"}, {"dmp", "dmp_plus", "dmp_base", "idmp"}, []),
+        # simulated: the 3-block skill at the nine targets (cases blocks_3_t0..8), one controller
+        (
+            "obstacle",
+            "obstacle",
+            {"blocks_2", "blocks_3"} | {f"blocks_3_t{k}" for k in range(9)},
+            {"dmp", "dmp_plus", "dmp_base", "idmp"},
+            ["sim.cases=[blocks_3]"],
+        ),
+    ],
+)
+def test_experiments_2_and_3_end_to_end(
+    tmp_path: Path, data_root: Path, experiment: str, folder: str, cases: set, methods: set, sim: list
+) -> None:
+    run = InProcess(
+        tmp_path / "runs",
+        [
+            f"experiment={experiment}",
+            f"data.files=[{data_root}/{folder}/*.mcap]",
+            "align.n_samples=200",
+            "idmp.max_increments=3",
+            "controller.methods=[incremental_nn]",
+            *sim,
+        ],
+    )
+    run_dir = run("default", "stage=all")
+    scored = _scores(run_dir / "score")
+    check_metrics = {
+        "mse_ratio_pct",
+        "mse_ratio_base_pct",
+        "max_interp_step_ratio",
+        "plan_min_clearance_m",
+        "plan_collisions",
+        "plan_goal_error_m",
+    }
+    rows = [r for r in scored if r["metric"] not in check_metrics]
+    assert {r["case"] for r in rows} == cases and {r["method"] for r in rows} == methods | {"incremental_nn"}
+    assert all(math.isfinite(float(r["value"])) for r in scored)
+    # The experiment's checks are scores too: the style ratios (letters) or the plans' clearance (obstacle).
+    expected_check = "mse_ratio_pct" if experiment == "letters" else "plan_min_clearance_m"
+    assert any(r["metric"] == expected_check for r in scored)
+    if experiment == "letters":  # one multi-style skill, blends by (30)
+        assert [p.name for p in (run_dir / "grow_idmp" / "skills").iterdir()] == ["a.styles.idmp.npz"]
+        assert (run_dir / "grow_idmp" / "interpolations.npz").exists()
+
+
+def test_same_name_logs_in_two_folders_stay_two_cases(
+    inprocess: InProcess, data_root: Path, tmp_path: Path
+) -> None:
+    """``day1/session.mcap`` and ``day2/session.mcap``: both sessions reach align, as two cases."""
+    for day, src in (("day1", "lasa/Angle.mcap"), ("day2", "letters/A.mcap")):
+        (tmp_path / day).mkdir()
+        shutil.copyfile(data_root / src, tmp_path / day / "session.mcap")
+    run_dir = inprocess(
+        "same_name",
+        f"data.files=[{tmp_path}/day1/session.mcap,{tmp_path}/day2/session.mcap]",
+        "stage=[ingest,align]",
+    )
+    sources = {d.source for d in plan_contract.load_aligned(run_dir / "align").values()}
+    assert sources == {"day1-session", "day2-session"}

@@ -1,0 +1,124 @@
+"""The shape of the code, as the README's architecture section states it: no import circle anywhere,
+no stage importing another, (almost) no function-local imports of the project's own modules, no module
+over 500 lines, ``dvc.yaml`` derived from the stage registry.  The layers themselves are import-linter
+contracts (``pyproject.toml``, ``make lint``)."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+from pathlib import Path
+
+import grimp
+import pytest
+
+from tests.conftest import PY, REPO, env
+
+PACKAGES = ("idmp", "pipeline")
+MAX_LINES = 500
+#: Function-local imports of the project's own modules that are there on purpose: (file, module).
+LOCAL_IMPORTS_ALLOWED: set[tuple[str, str]] = {
+    # a parallel launcher's process only dispatches variants: the application is its workers' import
+    ("pipeline/__main__.py", "pipeline"),
+}
+
+
+def _sources() -> list[Path]:
+    return sorted(p for pkg in PACKAGES for p in (REPO / pkg).rglob("*.py"))
+
+
+def _cycle(graph: grimp.ImportGraph) -> list[str] | None:
+    """One import cycle of the graph (a list of modules, first == last), or None."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def visit(m: str) -> list[str] | None:
+        state[m] = 1
+        path.append(m)
+        for n in sorted(graph.find_modules_directly_imported_by(m)):
+            if state.get(n) == 1:
+                return path[path.index(n) :] + [n]
+            if n not in state and (found := visit(n)):
+                return found
+        path.pop()
+        state[m] = 2
+        return None
+
+    for m in sorted(graph.modules):
+        if m not in state and (found := visit(m)):
+            return found
+    return None
+
+
+def test_no_import_circle_in_idmp_or_pipeline() -> None:
+    graph = grimp.build_graph(*PACKAGES)
+    assert _cycle(graph) is None, " -> ".join(_cycle(graph) or [])
+
+
+def test_the_cycle_finder_finds_a_cycle() -> None:
+    graph = grimp.ImportGraph()
+    for a, b in (("x.a", "x.b"), ("x.b", "x.c"), ("x.c", "x.a"), ("x.c", "x.d")):
+        graph.add_import(importer=a, imported=b)
+    assert _cycle(graph) == ["x.a", "x.b", "x.c", "x.a"]
+
+
+def test_no_stage_imports_another() -> None:
+    graph = grimp.build_graph(*PACKAGES)
+    stages = {m for m in graph.modules if m.startswith("pipeline.stages.")}
+    assert len(stages) == 7
+    for stage in stages:
+        assert not (graph.find_modules_directly_imported_by(stage) & stages), stage
+
+
+def test_the_stages_that_use_the_workers_say_so() -> None:
+    """registry.Stage.uses_workers is what decides whether a stage may itself run in a worker: it must
+    be true exactly for the stages whose module imports the worker map."""
+    from pipeline import registry
+
+    graph = grimp.build_graph(*PACKAGES)
+    for stage in registry.STAGES:
+        imports = graph.find_modules_directly_imported_by(stage.module.__name__)
+        assert stage.uses_workers == ("pipeline.runtime.parallel" in imports), stage.name
+
+
+def _local_project_imports(path: Path, root: Path = REPO) -> list[tuple[str, str]]:
+    found = []
+    for fn in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for node in ast.walk(fn):
+                names = []
+                if isinstance(node, ast.Import):
+                    names = [a.name for a in node.names]
+                elif isinstance(node, ast.ImportFrom):
+                    names = ["." if node.level else node.module or ""]
+                found += [
+                    (str(path.relative_to(root)), n) for n in names if n == "." or n.split(".")[0] in PACKAGES
+                ]
+    return found
+
+
+def test_function_local_imports_of_the_project_are_the_listed_ones() -> None:
+    local = {item for path in _sources() for item in _local_project_imports(path)}
+    assert local <= LOCAL_IMPORTS_ALLOWED, sorted(local - LOCAL_IMPORTS_ALLOWED)
+
+
+def test_the_local_import_scan_sees_one(tmp_path: Path) -> None:
+    f = tmp_path / "probe.py"
+    f.write_text("import os\n\n\ndef f():\n    from pipeline import artifacts\n    import numpy\n")
+    assert _local_project_imports(f, tmp_path) == [("probe.py", "pipeline")]
+
+
+@pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(REPO)))
+def test_no_module_over_500_lines(path: Path) -> None:
+    assert len(path.read_text(encoding="utf-8").splitlines()) <= MAX_LINES
+
+
+def test_dvc_yaml_is_the_registry_written_out() -> None:
+    proc = subprocess.run(
+        [PY, "-m", "pipeline.tools.dvc_stages", "--check"],
+        cwd=REPO,
+        env=env(),
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
