@@ -171,7 +171,7 @@ def loop_vs_bare(net: IncrementalRBF, gains: NNGains, repeats: int, model_error:
             held = bare_rtf(True, steps=2000, hold=True)  # the arm held, pen on the plane, of section 1
             free = bare_rtf(True, steps=2000)  # the same scene at zero torque: swinging, no contact
             ctrl = IncrementalNNController(gains=gains, network=net.copy())
-            r = execute(tc, xc, scene(), ctrl, progress=False, model_error=model_error)
+            r = execute(tc, xc, scene=scene(), controller=ctrl, progress=False, model_error=model_error)
             motion = replay(tc, xc, scene(), r.tau).rtf
             calls = pybullet_calls_rtf(tc, xc, scene(), r.tau)
             rows.append(
@@ -258,7 +258,9 @@ def main() -> None:
     }
     for name, ((tc, xc), scene) in cases.items():
         for cname, make in controllers().items():
-            r = execute(tc, xc, scene(), make(), progress=False, model_error=args.model_error)
+            r = execute(
+                tc, xc, scene=scene(), controller=make(), progress=False, model_error=args.model_error
+            )
             bound = np.where(r.e > 0, r.upper, -r.lower)
             m = r.metrics
             print(
@@ -288,16 +290,28 @@ def main() -> None:
     }
     print(f"   {'sequence':26s} {'reuse':>8s} {'scratch':>8s} {'centres':>12s} {'viol.':>6s}")
     for name, ((p1, s1), (p2, s2)) in sequences.items():
-        first = execute(*p1, s1(), IncrementalNNController(), progress=False, model_error=args.model_error)
-        n_first = first.network.n_centres
-        reuse = execute(
-            *p2,
-            s2(),
-            IncrementalNNController(network=first.network),
+        first = execute(
+            *p1,
+            scene=s1(),
+            controller=IncrementalNNController(),
             progress=False,
             model_error=args.model_error,
         )
-        scratch = execute(*p2, s2(), IncrementalNNController(), progress=False, model_error=args.model_error)
+        n_first = first.network.n_centres
+        reuse = execute(
+            *p2,
+            scene=s2(),
+            controller=IncrementalNNController(network=first.network),
+            progress=False,
+            model_error=args.model_error,
+        )
+        scratch = execute(
+            *p2,
+            scene=s2(),
+            controller=IncrementalNNController(),
+            progress=False,
+            model_error=args.model_error,
+        )
         print(
             f"   {name:26s} {reuse.metrics['first_second_rmse'] * 1e3:8.4f} "
             f"{scratch.metrics['first_second_rmse'] * 1e3:8.4f} "
@@ -324,7 +338,13 @@ def sweep(model_error: float) -> None:
     ]
     for (t, x), scene, seed in cases:
         r = execute(
-            t, x, scene(), IncrementalNNController(), progress=False, model_error=model_error, model_seed=seed
+            t,
+            x,
+            scene=scene(),
+            controller=IncrementalNNController(),
+            progress=False,
+            model_error=model_error,
+            model_seed=seed,
         )
         bound = np.where(r.e > 0, r.upper, -r.lower)
         worst = max(worst, float(np.max(np.abs(r.e) / bound)))

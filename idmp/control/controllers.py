@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike
 from idmp.control._jit import maybe_njit, specialised
 from idmp.control.envelope import Envelope, barrier_core
 from idmp.control.gains import NNGains
-from idmp.control.kernels import CompiledLaw
+from idmp.control.kernels import CompiledLaw, LawKind
 from idmp.control.plan_arrays import active_features, pack_plan_terms
 from idmp.control.rbf import IncrementalRBF
 from idmp.errors import ParameterError
@@ -244,7 +244,7 @@ class PDController(Controller):
         n = self.plan.q.shape[1]
         D = np.ascontiguousarray(np.hstack([self.plan.q, self.plan.qd, self._g]), dtype=float)
         g = np.concatenate([np.broadcast_to(self.kp, (n,)), np.broadcast_to(self.kd, (n,))]).astype(float)
-        return CompiledLaw("pd", (D, g))
+        return CompiledLaw(LawKind.pd, (D, g))
 
 
 class ComputedTorqueController(Controller):
@@ -275,14 +275,14 @@ class ComputedTorqueController(Controller):
         )
 
     def compiled_law(self) -> CompiledLaw | None:
-        """``CompiledLaw("ct", (D, g))``, ``D = [q_d, q_d', q_d'']`` (T, 3n), ``g = [Kp, Kd]`` (2n): the
+        """``CompiledLaw(LawKind.ct, (D, g))``, ``D = [q_d, q_d', q_d'']`` (T, 3n), ``g = [Kp, Kd]`` (2n): the
         command of :func:`~idmp.control.kernels.ct_command`, for ``self.model``'s inverse dynamics."""
         if type(self).torque is not ComputedTorqueController.torque:  # a subclass with a law of its own
             return None
         n = self.plan.q.shape[1]
         D = np.ascontiguousarray(np.hstack([self.plan.q, self.plan.qd, self.plan.qdd]), dtype=float)
         g = np.concatenate([np.broadcast_to(self.kp, (n,)), np.broadcast_to(self.kd, (n,))]).astype(float)
-        return CompiledLaw("ct", (D, g))
+        return CompiledLaw(LawKind.ct, (D, g))
 
 
 class AdaptiveNNController(Controller):
@@ -402,7 +402,7 @@ class AdaptiveNNController(Controller):
     def compiled_law(self) -> CompiledLaw | None:
         if type(self).torque is not AdaptiveNNController.torque:  # a subclass with a law of its own
             return None
-        return CompiledLaw("nn", (self._P, self._SI, self._SN, self._SV, self._U, self._c, self._p))
+        return CompiledLaw(LawKind.nn, (self._P, self._SI, self._SN, self._SV, self._U, self._c, self._p))
 
 
 class IncrementalNNController(AdaptiveNNController):

@@ -22,6 +22,7 @@ inverse dynamics on that command itself and subtracts ``tau^_e`` from the result
 
 from __future__ import annotations
 
+import enum
 from typing import NamedTuple
 
 import numpy as np
@@ -29,14 +30,22 @@ import numpy as np
 from idmp.control._jit import maybe_njit
 
 
-class CompiledLaw(NamedTuple):
-    """A controller's law for a fused loop: ``kind`` names the kernel (``"pd"``: :func:`pd_law`,
-    ``"nn"``: :func:`nn_law`, ``"ct"``: :func:`ct_command`, the acceleration command of computed
-    torque, whose inverse dynamics the loop evaluates), ``arrays`` are its arguments after
-    ``(k, q, qd, tau_e_hat)`` (``(k, q, qd)`` for ``"ct"``), in order (the NN law updates its weight
-    store and leakage scale among them in place)."""
+class LawKind(enum.StrEnum):
+    """The kernel a :class:`CompiledLaw` runs."""
 
-    kind: str
+    pd = "pd"  # :func:`pd_law`
+    nn = "nn"  # :func:`nn_law`
+    ct = "ct"  # :func:`ct_command`: computed torque's acceleration command (the loop adds the dynamics)
+
+
+class CompiledLaw(NamedTuple):
+    """A controller's law for a fused loop: ``kind`` names the kernel (:class:`LawKind`; for
+    ``LawKind.ct``, the acceleration command of computed torque, the loop evaluates the inverse
+    dynamics), ``arrays`` are its arguments after ``(k, q, qd, tau_e_hat)`` (``(k, q, qd)`` for
+    ``LawKind.ct``), in order (the NN law updates its weight store and leakage scale among them in
+    place)."""
+
+    kind: LawKind
     arrays: tuple[np.ndarray, ...]
 
 

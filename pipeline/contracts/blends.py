@@ -17,7 +17,7 @@ from pipeline.runtime import artifacts
 INTERPOLATIONS = "interpolations.npz"
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Blend:
     a: str
     b: str

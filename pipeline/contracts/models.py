@@ -26,7 +26,7 @@ SKILLS = "skills"
 STORED_NETWORK = "stored_network.npz"
 
 
-@dataclass
+@dataclass(kw_only=True)
 class ModelIndex:
     """Which file (relative to the stage directory) holds the model of a case and placement.
 
@@ -66,7 +66,7 @@ def save_index(out: Path, index: ModelIndex) -> Path:
 
 def load_index(stage_dir: Path) -> ModelIndex:
     raw: dict[str, Any] = artifacts.load_json(stage_dir / INDEX)
-    return ModelIndex(raw["files"], raw["first"])
+    return ModelIndex(files=raw["files"], first=raw["first"])
 
 
 def load_model(stage_dir: Path, case: str, placement: str | None = None) -> Any:

@@ -20,7 +20,7 @@ from pipeline.contracts.rollouts import Method, Rollout, method_label
 from pipeline.processing.preprocess import AlignedDemo
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ObstacleSkill:
     """A skill generalised to the nine targets.
 
@@ -64,19 +64,30 @@ def obstacle_skills(
         first = aligned[task0.base[0]]
         out.append(
             ObstacleSkill(
-                task0.base_name,
-                method_label(Method.dmp_base),
-                "fit_dmp",
-                task0.case,
-                None,
-                task0.base_n_blocks,
-                first.t,
-                first.x[0],
+                name=task0.base_name,
+                method=method_label(Method.dmp_base),
+                stage="fit_dmp",
+                case=task0.case,
+                placement=None,
+                n_blocks=task0.base_n_blocks,
+                t=first.t,
+                start=first.x[0],
             )
         )
     heights = {t.case: t.n_blocks for t in plan.tasks}
     for r in grown:
         h = heights.get(r.case)
         if r.method is Method.idmp and h is not None:
-            out.append(ObstacleSkill(r.case, r.label, "grow_idmp", r.case, r.placement, h, r.t, r.target[0]))
+            out.append(
+                ObstacleSkill(
+                    name=r.case,
+                    method=r.label,
+                    stage="grow_idmp",
+                    case=r.case,
+                    placement=r.placement,
+                    n_blocks=h,
+                    t=r.t,
+                    start=r.target[0],
+                )
+            )
     return out

@@ -40,7 +40,7 @@ def demo_id(source: str, index: int) -> str:
     return f"{source}/{index}"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Task:
     """One case of the experiment.
 
@@ -77,7 +77,7 @@ class Task:
     base_n_blocks: int | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Plan:
     """The experiment as data.
 
@@ -138,10 +138,10 @@ def load_plan(stage_dir: Path) -> Plan:
     raw: dict[str, Any] = artifacts.load_json(stage_dir / TASKS)
     tasks = [artifacts.from_record(Task, t) for t in raw["tasks"]]
     return Plan(
-        Kind(raw["kind"]),
-        tasks,
-        list(raw["placements"]),
-        list(raw["dmp_plus_solvers"]),
-        raw.get("skill"),
-        raw.get("skill_version"),
+        kind=Kind(raw["kind"]),
+        tasks=tasks,
+        placements=list(raw["placements"]),
+        dmp_plus_solvers=list(raw["dmp_plus_solvers"]),
+        skill=raw.get("skill"),
+        skill_version=raw.get("skill_version"),
     )

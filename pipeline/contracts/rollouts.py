@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from idmp import Placement, Solver
 from pipeline.runtime import artifacts
 
 ROLLOUTS = "rollouts.npz"
@@ -31,7 +32,11 @@ class Method(enum.StrEnum):
 
 
 def method_label(
-    method: Method | str, placement: str = "time", solver: str = "local", *, show_placement: bool = False
+    method: Method | str,
+    placement: Placement | str = Placement.time,
+    solver: Solver | str = Solver.local,
+    *,
+    show_placement: bool = False,
 ) -> str:
     """The method's name in ``scores.csv``: ``dmp``, ``dmp_plus_global``, ``idmp_random``, ...
 
@@ -39,17 +44,18 @@ def method_label(
     the plan compares placements (``show_placement``) and it is not the default ``time``.
     """
     name = Method(method).value
-    if solver != "local":
-        name += f"_{solver}"
+    if (solver := Solver(solver)) is not Solver.local:
+        name += f"_{solver.value}"
     return name + (placement_suffix(placement) if show_placement else "")
 
 
-def placement_suffix(placement: str) -> str:
+def placement_suffix(placement: Placement | str) -> str:
     """``""`` for kernels evenly spaced in time (the default), else ``_<placement>``."""
-    return "" if placement == "time" else f"_{placement}"
+    placement = Placement(placement)
+    return "" if placement is Placement.time else f"_{placement.value}"
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Rollout:
     """One method's rollout of one case, on the target's time grid.
 

@@ -67,7 +67,7 @@ def library_kind(controller: Any) -> ControllerKind:
     )
 
 
-@dataclass
+@dataclass(kw_only=True)
 class RunEntry:
     """One executed run.
 
@@ -77,7 +77,7 @@ class RunEntry:
         The executed trajectory's name (``blocks_3_t4``: skill ``blocks_3`` at target 4).
     skill : str
         The case of the skill that was executed.
-    controller : str
+    controller : Controller
     file : str
         The run's arrays, relative to the stage directory.
     scene : str
@@ -97,7 +97,7 @@ class RunEntry:
 
     case: str
     skill: str
-    controller: str
+    controller: Controller
     file: str
     scene: str
     n_blocks: int | None
@@ -172,7 +172,8 @@ def save_summary(
 
 def load_summary(stage_dir: Path) -> tuple[list[str], list[RunEntry]]:
     raw = artifacts.load_json(stage_dir / SUMMARY)
-    return list(raw["methods"]), [RunEntry(**r) for r in raw["runs"]]
+    entries = [RunEntry(**{**r, "controller": Controller(r["controller"])}) for r in raw["runs"]]
+    return list(raw["methods"]), entries
 
 
 def load_warnings(stage_dir: Path) -> list[str]:

@@ -28,7 +28,7 @@ COLUMNS = ("experiment", "case", "method", "metric", "value")
 CHARTED = ("mse_mm2", "max_dev_mm", "dtw_mm")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Score:
     """One row of ``scores.csv``."""
 
@@ -51,7 +51,13 @@ def to_csv(rows: Sequence[Score]) -> str:
 def read(path: Path) -> list[Score]:
     with open(path, newline="", encoding="utf-8") as f:
         return [
-            Score(r["experiment"], r["case"], r["method"], r["metric"], float(r["value"]))
+            Score(
+                experiment=r["experiment"],
+                case=r["case"],
+                method=r["method"],
+                metric=r["metric"],
+                value=float(r["value"]),
+            )
             for r in csv.DictReader(f)
         ]
 

@@ -22,6 +22,8 @@ One concept per module:
   publish;
 * :mod:`pipeline.robots.haptic_devices` -- device models whose forward kinematics give the pose of a
   joints-only log;
+* :mod:`pipeline.logs.modes` -- the reader's modes (:class:`~pipeline.logs.modes.StampSource`,
+  :class:`~pipeline.logs.modes.OnTruncated`);
 * :mod:`pipeline.logs.reader` -- :func:`~pipeline.logs.reader.read_log`, recording -> ``HapticLog``;
 * :mod:`pipeline.logs.writer` -- :func:`~pipeline.logs.writer.write_log`, ``HapticLog`` -> MCAP file.
 

@@ -49,6 +49,7 @@ from rosbags.rosbag1 import Reader as Rosbag1Reader
 from rosbags.rosbag1.reader import Header, RecordType, read_bytes, read_uint32
 
 from pipeline.logs.cdr import ros2_decoder
+from pipeline.logs.modes import OnTruncated, as_mode
 from pipeline.logs.scan import TopicMessages, scan_file
 from pipeline.logs.stream import BagData, TopicStream, normalise_msgtype
 from pipeline.logs.typestore import Decoder, decoder_for
@@ -84,7 +85,7 @@ def open_bag(
     *,
     topics: Iterable[str] | None = None,
     msg_paths: Sequence[str | Path] = (),
-    on_truncated: str = "salvage",
+    on_truncated: OnTruncated | str = OnTruncated.salvage,
     stacklevel: int = 1,
 ) -> BagData:
     """Open a recording: an ``.mcap``, a rosbag2 directory, a ``.db3`` or a ROS 1 ``.bag``.
@@ -100,7 +101,7 @@ def open_bag(
     msg_paths : sequence of path
         ``data.msg_paths``: ``<pkg>/msg/<Type>.msg`` definitions for types the recording does not
         define (:mod:`pipeline.logs.typestore`).
-    on_truncated : {"salvage", "refuse"}
+    on_truncated : OnTruncated or its value, {"salvage", "refuse"}
         For a cut MCAP file (or split): keep the messages before the break with a warning, or raise.
     stacklevel : int
         Where a salvage warning points, counted from the caller of this function (1: its caller).
@@ -112,8 +113,7 @@ def open_bag(
     DataError
         A missing or unreadable path, an unknown form, a damaged file, an unknown message type.
     """
-    if on_truncated not in ("salvage", "refuse"):
-        raise ValueError(f"on_truncated must be 'salvage' or 'refuse', got {on_truncated!r}")
+    on_truncated = as_mode(OnTruncated, on_truncated, "on_truncated")
     p = Path(path)
     want = None if topics is None else set(topics)
     paths = tuple(msg_paths)
@@ -250,7 +250,7 @@ def _locating(
 
 
 def _mcap_parts(
-    f: Path, want: set[str] | None, on_truncated: str, stacklevel: int
+    f: Path, want: set[str] | None, on_truncated: OnTruncated, stacklevel: int
 ) -> tuple[_Parts, str | None]:
     """The topics of one MCAP file, and why its scan stopped early (``None``: whole)."""
     scan = scan_file(str(f), on_truncated, stacklevel=stacklevel + 1)
@@ -328,7 +328,11 @@ def _metadata(p: Path) -> dict[str, Any]:
 
 
 def _open_rosbag2(
-    p: Path, want: set[str] | None, msg_paths: tuple[str | Path, ...], on_truncated: str, stacklevel: int
+    p: Path,
+    want: set[str] | None,
+    msg_paths: tuple[str | Path, ...],
+    on_truncated: OnTruncated,
+    stacklevel: int,
 ) -> BagData:
     info = _metadata(p)
     storage = info["storage_identifier"]

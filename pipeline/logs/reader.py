@@ -26,6 +26,7 @@ from pipeline.logs import shapes
 from pipeline.logs.bags import open_bag
 from pipeline.logs.haptic_log import HapticLog, Topics
 from pipeline.logs.json_codec import HAPTIC_SAMPLE_SCHEMA_NAME, button_events, decode_samples
+from pipeline.logs.modes import OnTruncated, StampSource, as_mode
 from pipeline.logs.stream import BagData, TopicStream
 from pipeline.robots.haptic_devices import device
 from pipeline.runtime.errors import DataError
@@ -57,10 +58,10 @@ def read_log(
     topics: Topics = Topics(),
     *,
     button_field: str = "data",
-    on_truncated: str = "salvage",
+    on_truncated: OnTruncated | str = OnTruncated.salvage,
     required: tuple[str, ...] = ("pose",),
     pose_decoder: str = "fast",
-    stamp: str = "header",
+    stamp: StampSource | str = StampSource.header,
     pose_field: str | None = None,
     frame: str | None = None,
     kinematics: str | None = None,
@@ -79,7 +80,7 @@ def read_log(
         The button message's field that is non-zero while the user records: ``data`` (std_msgs/Bool),
         ``grey_button`` (omni_msgs/OmniButtonEvent), ``buttons[0]`` (an element of an array); for JSON
         logs the key of the sample's ``buttons``.
-    on_truncated : {"salvage", "refuse"}
+    on_truncated : OnTruncated or its value, {"salvage", "refuse"}
         A truncated or unfinished file: keep the messages before the break (the demonstration the
         break interrupts is dropped later, by name) and warn, or raise :class:`DataError`.
     required : tuple of str
@@ -87,7 +88,7 @@ def read_log(
     pose_decoder : {"fast", "generic"}
         ``fast`` takes the vectorised PoseStamped path where the layout allows; ``generic`` decodes
         every message.
-    stamp : {"header", "log"}
+    stamp : StampSource or its value, {"header", "log"}
         Sample times from the messages' header stamps (log time for a message without one) or from
         the recorder's log time.
     pose_field, frame : str, optional
@@ -103,6 +104,8 @@ def read_log(
 
     Raises
     ------
+    ValueError
+        ``on_truncated``, ``stamp`` or ``pose_decoder`` is none of its values.
     DataError
         Everything a recording can be wrong in (see :func:`pipeline.logs.bags.open_bag` and
         :mod:`pipeline.logs.shapes`), a required topic missing (the message lists the topics present),
@@ -110,8 +113,8 @@ def read_log(
     """
     if pose_decoder not in ("fast", "generic"):
         raise ValueError(f"pose_decoder must be 'fast' or 'generic', got {pose_decoder!r}")
-    if stamp not in ("header", "log"):
-        raise ValueError(f"stamp must be 'header' or 'log', got {stamp!r}")
+    on_truncated = as_mode(OnTruncated, on_truncated, "on_truncated")
+    stamp = as_mode(StampSource, stamp, "stamp")
     path = str(path)
     names = {role: getattr(topics, role) for role in _ROLES}
     needed = {"joints"} if kinematics else {"pose"}
@@ -129,7 +132,7 @@ def read_log(
         if position_scale != 1.0:
             pose.position = pose.position * position_scale
 
-    sample_ns = pose.stamp if stamp == "header" and pose.stamp is not None else pose.log_time
+    sample_ns = pose.stamp if stamp is StampSource.header and pose.stamp is not None else pose.log_time
     origin, log_origin = int(sample_ns.min()), int(pose.log_time.min())
     log_t = (pose.log_time - log_origin) * 1e-9
     offset = 0.0 if pose.stamp is None else float(np.median(pose.stamp - pose.log_time)) * 1e-9

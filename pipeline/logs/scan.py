@@ -17,6 +17,7 @@ topic's messages for the codecs.
 
 from __future__ import annotations
 
+import enum
 import io
 import struct
 import warnings
@@ -27,9 +28,11 @@ from typing import Any
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 
+from pipeline.logs.modes import OnTruncated
 from pipeline.runtime.errors import DataError
 
 __all__ = [
+    "BreakKind",
     "Scan",
     "TopicMessages",
     "classify_break",
@@ -104,14 +107,14 @@ def read_file(path: str) -> bytes:
         raise DataError(f"{path}: permission denied: the file cannot be read by this user") from None
 
 
-def scan_file(path: str, on_truncated: str, *, stacklevel: int = 1) -> Scan:
+def scan_file(path: str, on_truncated: OnTruncated, *, stacklevel: int = 1) -> Scan:
     """Read and scan ``path``, then salvage or refuse a truncated/unfinished file.
 
     Parameters
     ----------
     path : str
         The file.
-    on_truncated : {"salvage", "refuse"}
+    on_truncated : OnTruncated
         ``salvage`` keeps the messages before a break and warns how many; ``refuse`` raises.
     stacklevel : int
         Where the salvage warning points, counted from the caller of this function (1: the line
@@ -120,21 +123,17 @@ def scan_file(path: str, on_truncated: str, *, stacklevel: int = 1) -> Scan:
 
     Raises
     ------
-    ValueError
-        ``on_truncated`` is neither value (checked before the file is touched).
     DataError
         See :func:`read_file` and :func:`scan_bytes`; a break with ``on_truncated="refuse"``.
     """
-    if on_truncated not in ("salvage", "refuse"):
-        raise ValueError(f"on_truncated must be 'salvage' or 'refuse', got {on_truncated!r}")
     scan = scan_bytes(path, read_file(path))
     if scan.broken is not None:
         if not scan.channels:
             # Nothing of the recording survives the break: say so, rather than let the reader
             # report the pose topic missing from a file that was merely cut in its header.
             raise DataError(f"{scan.broken}; no channel or message lies before the break, nothing to salvage")
-        if on_truncated == "refuse":
-            raise DataError(scan.broken + " (on_truncated='refuse')")
+        if on_truncated is OnTruncated.refuse:
+            raise DataError(f"{scan.broken} (on_truncated={OnTruncated.refuse.value!r})")
         warnings.warn(
             f"{scan.broken}; salvaged the {scan.n_messages} messages before the break",
             stacklevel=stacklevel + 1,
@@ -151,22 +150,29 @@ def _check_magic(path: str, raw: bytes) -> None:
         )
 
 
-def classify_break(path: str, raw: bytes, offset: int, exc: BaseException) -> tuple[str, str]:
+class BreakKind(enum.StrEnum):
+    """How a file that cannot be read to its end breaks (see the module doc)."""
+
+    unfinished = "unfinished"  # ends cleanly after a record, without a footer: a break
+    truncated = "truncated"  # ends inside a record: a break
+    corrupted = "corrupted"  # a whole record that is wrong: never salvaged
+
+
+def classify_break(path: str, raw: bytes, offset: int, exc: BaseException) -> tuple[BreakKind, str]:
     """``(kind, description)`` of a failure to read the record starting at ``offset``.
 
     The reader's exception alone does not say whether the file was cut or damaged; the record
-    header does: a declared length running past the end of the file is a truncation.  ``kind``
-    is ``"unfinished"``, ``"truncated"`` or ``"corrupted"`` (see the module doc).
+    header does: a declared length running past the end of the file is a truncation.
     """
     size = len(raw)
     offset = max(offset, len(_MAGIC))  # the first read takes the magic with the Header record
     if offset >= size:
-        return "unfinished", (
+        return BreakKind.unfinished, (
             f"{path}: unfinished MCAP file: no footer (the file ends cleanly at byte {size} after "
             "the last record; was the recorder stopped?)"
         )
     if offset + 9 > size:
-        return "truncated", (
+        return BreakKind.truncated, (
             f"{path}: truncated MCAP file: it ends at byte {size} inside a record header starting "
             f"at byte offset {offset}"
         )
@@ -175,17 +181,17 @@ def classify_break(path: str, raw: bytes, offset: int, exc: BaseException) -> tu
     if offset + 9 + length > size and _ends_whole(raw):
         # The file still ends with its footer and closing magic, so it was not cut short: the
         # length itself is damaged, and salvaging would silently drop the rest of a whole file.
-        return "corrupted", (
+        return BreakKind.corrupted, (
             f"{path}: corrupted MCAP record at byte offset {offset} (opcode 0x{opcode:02x}): it declares "
             f"{length} bytes, past the end of the file at byte {size}, yet the file ends with a whole "
             "footer; a damaged length, not a truncation"
         )
     if offset + 9 + length > size:
-        return "truncated", (
+        return BreakKind.truncated, (
             f"{path}: truncated MCAP file: the record at byte offset {offset} (opcode 0x{opcode:02x}) "
             f"declares {length} bytes but the file ends at byte {size}"
         )
-    return "corrupted", (
+    return BreakKind.corrupted, (
         f"{path}: corrupted MCAP record at byte offset {offset} (opcode 0x{opcode:02x}): {exc}"
     )
 
@@ -250,14 +256,14 @@ def scan_bytes(path: str, raw: bytes) -> Scan:
             ) from None
         except Exception as exc:  # noqa: BLE001 - every reader failure becomes a located DataError
             kind, what = classify_break(path, raw, offset, exc)
-            if kind == "corrupted":
+            if kind is BreakKind.corrupted:
                 raise DataError(what) from None
             scan.broken = what
             break
         if _runs_past_end(raw, offset):
             # The reader hands back a short read as a record; the declared length says it is not whole.
             kind, what = classify_break(path, raw, offset, EOFError("record runs past the end of the file"))
-            if kind == "corrupted":
+            if kind is BreakKind.corrupted:
                 raise DataError(what) from None
             scan.broken = what
             break

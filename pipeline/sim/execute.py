@@ -28,7 +28,7 @@ from pipeline.sim.world import CommandedPlan, close_world, commanded_plan, open_
 __all__ = ["SimResult", "execute", "resample"]  # resample: re-exported from pipeline.sim.world
 
 
-@dataclass
+@dataclass(kw_only=True)
 class SimResult:
     """Everything a run produced (task frame for Cartesian quantities, SI units).
 
@@ -100,9 +100,9 @@ class SimResult:
 def execute(
     t: np.ndarray,
     x_plan: np.ndarray,
+    *,
     scene: WritingPlane,
     controller: Controller,
-    *,
     placement: Placement = Placement(),
     dt: float = 1e-3,
     progress: bool = True,

@@ -24,7 +24,7 @@ import pybullet as p
 
 from idmp.control._jit import HAVE_NUMBA
 from idmp.control.controllers import Controller, Plan
-from idmp.control.kernels import CompiledLaw
+from idmp.control.kernels import CompiledLaw, LawKind
 from pipeline.sim.arm import Arm, RigidBodyModel
 from pipeline.sim.loop_kernel import (
     COLUMNS,
@@ -112,7 +112,7 @@ def _fusable(controller: Controller, arm: Arm) -> tuple[CompiledLaw | None, Rigi
     """The controller's law if the fused loop can run it, else ``None``; for computed torque also the
     nominal model whose inverse dynamics the loop then calls in the controller's place."""
     law = controller.compiled_law() if HAVE_NUMBA and len(arm.joints) == 3 else None
-    if law is None or law.kind != "ct":
+    if law is None or law.kind is not LawKind.ct:
         return law, None
     nominal = _pybullet_model(getattr(controller, "model", None))
     return (law, nominal) if nominal is not None else (None, None)

@@ -15,7 +15,7 @@ per-step Python did before (so every logged value is unchanged, bit for bit):
 5. every ``check_every`` steps the divergence and (optional) envelope checks; the returned status
    says whether the run must stop after this step (:data:`DIVERGED`, :data:`VIOLATED`).
 
-Computed torque (kind ``"ct"``) needs the nominal model's inverse dynamics at the measured state, a
+Computed torque (``LawKind.ct``) needs the nominal model's inverse dynamics at the measured state, a
 pybullet call, between steps 2 and 3: its step is two kernels around that call.  The first
 (:func:`fused_step`) does step 1, the acceleration command ``a`` of
 :func:`~idmp.control.kernels.ct_command_row` and the tree coordinates ``S q, S q', S a`` the call
@@ -38,7 +38,7 @@ import math
 import numpy as np
 
 from idmp.control._jit import maybe_njit, specialised
-from idmp.control.kernels import CompiledLaw, ct_command_row, nn_law_row, pd_law_row
+from idmp.control.kernels import CompiledLaw, LawKind, ct_command_row, nn_law_row, pd_law_row
 from pipeline.sim.phantom_kinematics import ArmGeometry, jacobian_transpose_into
 
 #: Column slices of the run table, (T, 24): the checks' inputs (written before the loop), then the log.
@@ -98,17 +98,17 @@ def pack_run(
     also takes the nominal model's ``closure`` map ``S`` (:data:`TREE_JOINTS`, 3), appended to ``V``
     row by row; its ``F`` ends with three columns for the acceleration command of each step.
     """
-    if law.kind == "nn":
+    if law.kind is LawKind.nn:
         P, SI, SN, SV, U, c, p = law.arrays
         F = np.hstack([R, P, SV])
         I = np.ascontiguousarray(np.hstack([SN.reshape(-1, 1), SI]), dtype=np.int64)  # noqa: E741
         V = np.concatenate([X, p, c])
-    elif law.kind == "pd":
+    elif law.kind is LawKind.pd:
         D, g = law.arrays
         F = np.hstack([R, D])
         I, U = np.zeros((1, 1), dtype=np.int64), np.zeros((1, 3))  # noqa: E741  (unused by the PD step)
         V = np.concatenate([X, g])
-    elif law.kind == "ct":
+    elif law.kind is LawKind.ct:
         D, g = law.arrays
         if closure is None or np.shape(closure) != (TREE_JOINTS, 3):
             raise ValueError(f"computed torque's fused step needs a ({TREE_JOINTS}, 3) closure map")
@@ -123,7 +123,7 @@ def pack_run(
 def unpack_run(law: CompiledLaw, V: np.ndarray) -> None:
     """After the loop: the law's mutable scalars (the NN law's leakage scale ``c``), updated in ``V``,
     back into its own arrays (its weight store ``U`` was updated in place)."""
-    if law.kind == "nn":
+    if law.kind is LawKind.nn:
         c = law.arrays[5]
         c[:] = V[len(V) - len(c) :]
 
@@ -317,7 +317,7 @@ def _ct_fold_step(k, t0, t1, t2, t3, t4, F, V):
 #: module (see ``maybe_njit``).
 STEPS = {
     kind: maybe_njit(fn, error_model="numpy", cache=False)
-    for kind, fn in (("pd", _pd_loop_step), ("nn", _nn_loop_step), ("ct", _ct_loop_step))
+    for kind, fn in ((LawKind.pd, _pd_loop_step), (LawKind.nn, _nn_loop_step), (LawKind.ct, _ct_loop_step))
 }
 _ct_fold = maybe_njit(_ct_fold_step, error_model="numpy", cache=False)
 
@@ -327,7 +327,7 @@ def fused_step(law: CompiledLaw, packed: tuple[np.ndarray, np.ndarray, np.ndarra
     run, here).  Call it as ``step(k, q0, q1, q2, v0, v1, v2, fn, nx, ny, nz, fa, ax, ay, az, fb, bx,
     by, bz, F, I, V, U)`` with Python floats (the state, then one contact point's normal force and
     normal, and its two friction forces and directions) and the arrays of :func:`pack_run`; it
-    returns ``((tau0, tau1, tau2), status)``, for computed torque (``"ct"``) the tree coordinates
+    returns ``((tau0, tau1, tau2), status)``, for computed torque (``LawKind.ct``) the tree coordinates
     ``(S q, S q', S a)`` instead, three tuples of :data:`TREE_JOINTS` floats, for the nominal model's
     inverse dynamics and :func:`fused_fold`."""
     return specialised(STEPS[law.kind], 0, *([0.0] * 18), *packed)

@@ -53,7 +53,7 @@ def replay(
     solver_iterations: int = 10,
     record: bool = False,
 ) -> Replay:
-    """Step the world of ``execute(t, x_plan, scene, ..., q0_offset=..., solver_iterations=...)`` with
+    """Step the world of ``execute(t, x_plan, scene=..., ..., q0_offset=..., solver_iterations=...)`` with
     the torques ``tau`` (T, 3) that the run logged (``SimResult.tau``), open loop.
 
     The arguments that set the world must be those of the run, ``scene`` a fresh instance like the

@@ -11,7 +11,7 @@ import pipeline.sim.loop as loop
 import pipeline.sim.loop_kernel as loop_kernel
 from idmp.control import ComputedTorqueController, Envelope, IncrementalNNController, PDController
 from idmp.control._jit import HAVE_NUMBA
-from idmp.control.kernels import CompiledLaw
+from idmp.control.kernels import CompiledLaw, LawKind
 from pipeline.sim import (
     Arm,
     ArmGeometry,
@@ -312,7 +312,7 @@ def test_unreachable_target_is_a_value_error_before_simulation():
     x = x.copy()
     x[700] = [0.6, 0.0, 0.0]
     with pytest.raises(ValueError, match=r"plan sample 700 \(t = 0.700 s, task-frame point \[0.6, 0.0, "):
-        execute(t, x, WritingPlane(), PDController(), progress=False)
+        execute(t, x, scene=WritingPlane(), controller=PDController(), progress=False)
     with pytest.raises(ValueError, match=r"target sample 3 at \[[^]]+\] m \(arm base frame\)"):
         inverse(np.array([[0.15, 0.0, 0.0]] * 3 + [[0.0, 0.0, 0.5]]), GEOM)
 
@@ -371,7 +371,9 @@ def _reach(duration=1.5):
 def test_closed_loop_error_decays_on_a_simple_reach():
     t, x = _reach()
     offset = np.array([0.008, -0.008, 0.008])  # inside v0 = 0.02
-    r = execute(t, x, WritingPlane(), IncrementalNNController(), q0_offset=offset, progress=False)
+    r = execute(
+        t, x, scene=WritingPlane(), controller=IncrementalNNController(), q0_offset=offset, progress=False
+    )
     assert r.completed and not r.violated and not r.diverged
     assert_allclose(r.e[0], offset, atol=1e-12)
     # decayed by the time the pen is in the air, and again after it has touched down at the end
@@ -386,21 +388,27 @@ def test_too_tight_envelope_records_violation_and_ends_cleanly():
     ctrl = IncrementalNNController(tight)
     for stop in (False, True):
         r = execute(
-            t, x, WritingPlane(), ctrl, q0_offset=[1e-3, 0, 0], stop_on_violation=stop, progress=False
+            t,
+            x,
+            scene=WritingPlane(),
+            controller=ctrl,
+            q0_offset=[1e-3, 0, 0],
+            stop_on_violation=stop,
+            progress=False,
         )
         assert r.violated and r.violation_time is not None and r.metrics["violations"] >= 1
         for a in (r.q, r.e, r.tau, r.x_exec, r.contact_force):
             assert np.isfinite(a).all()
         assert r.completed != stop
     # a diverging controller (negative damping) is stopped and reported, with finite logs
-    r = execute(t, x, WritingPlane(), PDController(kp=3.0, kd=-0.5), progress=False)
+    r = execute(t, x, scene=WritingPlane(), controller=PDController(kp=3.0, kd=-0.5), progress=False)
     assert r.diverged and not r.completed and np.isfinite(r.q).all() and np.isfinite(r.tau).all()
 
 
 def test_pen_on_the_writing_plane_feels_a_contact_force():
     t, x = letter_like(1.0)
     # a controller that tracks the 0.5 mm press depth (PD, 1-2 mm off with the model error, hovers)
-    r = execute(t, x, WritingPlane(), IncrementalNNController(), progress=False)
+    r = execute(t, x, scene=WritingPlane(), controller=IncrementalNNController(), progress=False)
     fz = r.contact_force[100:, 2]
     assert np.mean(fz > 0) > 0.9 and fz.max() < 5.0
     assert r.collisions == 0
@@ -408,13 +416,13 @@ def test_pen_on_the_writing_plane_feels_a_contact_force():
 
 def test_obstacle_clearance_and_collisions():
     t, x = obstacle_like(2, duration=2.0, dt=2e-3)
-    r = execute(t, x, ObstacleScene(n_blocks=2), IncrementalNNController(), progress=False)
+    r = execute(t, x, scene=ObstacleScene(n_blocks=2), controller=IncrementalNNController(), progress=False)
     assert r.collisions == 0 and 0.003 < r.min_clearance < 0.02
     # straight along the table: through the cubes
     t, x = obstacle_like(1, duration=2.0, dt=2e-3, clearance=0.0)
     x = x.copy()
     x[:, 2] = 0.005 * np.sin(np.pi * minimum_jerk(t)) ** 2
-    r = execute(t, x, ObstacleScene(n_blocks=1), PDController(), progress=False)
+    r = execute(t, x, scene=ObstacleScene(n_blocks=1), controller=PDController(), progress=False)
     assert r.collisions > 0 and r.min_clearance <= 0.0
 
 
@@ -428,11 +436,15 @@ def test_a_world_in_an_emptied_client_steps_as_in_a_new_one(monkeypatch):
     tl, xl = letter_like(0.8)
 
     def run():
-        return execute(t, x, ObstacleScene(n_blocks=2), IncrementalNNController(), progress=False)
+        return execute(
+            t, x, scene=ObstacleScene(n_blocks=2), controller=IncrementalNNController(), progress=False
+        )
 
     new = run()  # in a new client (none kept yet), which it leaves emptied
     (kept,) = world._SPARE_CLIENTS
-    execute(tl, xl, WritingPlane(), PDController(kp=5.0), progress=False, solver_iterations=20)
+    execute(
+        tl, xl, scene=WritingPlane(), controller=PDController(kp=5.0), progress=False, solver_iterations=20
+    )
     again = run()
     assert world._SPARE_CLIENTS == [kept]  # every run was in the kept client
     for field in ("q", "tau", "contact_force", "clearance"):
@@ -444,14 +456,16 @@ def test_weights_carry_over_to_the_next_skill():
     t1, x1 = obstacle_like(1, duration=1.5)
     t2, x2 = obstacle_like(2, duration=1.5)
     ctrl = IncrementalNNController()
-    r1 = execute(t1, x1, ObstacleScene(n_blocks=1), ctrl, progress=False)
+    r1 = execute(t1, x1, scene=ObstacleScene(n_blocks=1), controller=ctrl, progress=False)
     n1, w1 = r1.network.n_centres, r1.network.weights.copy()
     assert np.abs(w1).max() > 0
     fresh = IncrementalNNController(network=r1.network.copy())
-    r2 = execute(t2, x2, ObstacleScene(n_blocks=2), fresh, progress=False)
+    r2 = execute(t2, x2, scene=ObstacleScene(n_blocks=2), controller=fresh, progress=False)
     assert r2.network.n_centres > n1 and r2.network.n_original == n1
     assert not r2.violated
-    scratch = execute(t2, x2, ObstacleScene(n_blocks=2), IncrementalNNController(), progress=False)
+    scratch = execute(
+        t2, x2, scene=ObstacleScene(n_blocks=2), controller=IncrementalNNController(), progress=False
+    )
     assert r2.metrics["first_second_rmse"] < scratch.metrics["first_second_rmse"]
 
 
@@ -462,7 +476,7 @@ def test_incremental_nn_beats_pd_and_computed_torque_with_model_error(case):
     else:
         (t, x), scene = obstacle_like(1, duration=2.0), ObstacleScene
     runs = {
-        c.name: execute(t, x, scene(), c, model_error=0.2, progress=False)
+        c.name: execute(t, x, scene=scene(), controller=c, model_error=0.2, progress=False)
         for c in (PDController(), ComputedTorqueController(), IncrementalNNController())
     }
     nn = runs["incremental_nn"]
@@ -526,8 +540,8 @@ def test_the_fused_loop_logs_what_the_per_step_torque_loop_logs(case, fused, unf
         if case == "letter"
         else (obstacle_like(1, duration=1.0), ObstacleScene)
     )
-    a = execute(t, x, scene(), fused(), progress=False, **options)
-    b = execute(t, x, scene(), unfused(), progress=False, **options)
+    a = execute(t, x, scene=scene(), controller=fused(), progress=False, **options)
+    b = execute(t, x, scene=scene(), controller=unfused(), progress=False, **options)
     assert calls == ([1] if HAVE_NUMBA else [])  # without numba both run the torque() loop
     for name in _LOGGED:
         assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
@@ -566,10 +580,17 @@ def test_computed_torque_is_fused_on_a_pybullet_model_only(monkeypatch):
         cached = PlanTermsCache(model)
         assert loop._pybullet_model(cached) is model and loop._pybullet_model(model) is model
         assert loop._pybullet_model(_DelegatingModel(model)) is None
-        a = execute(t, x, WritingPlane(), ComputedTorqueController(), model=cached, progress=False)
+        a = execute(
+            t, x, scene=WritingPlane(), controller=ComputedTorqueController(), model=cached, progress=False
+        )
         assert calls == ([1] if HAVE_NUMBA else [])
         b = execute(
-            t, x, WritingPlane(), ComputedTorqueController(), model=_DelegatingModel(model), progress=False
+            t,
+            x,
+            scene=WritingPlane(),
+            controller=ComputedTorqueController(),
+            model=_DelegatingModel(model),
+            progress=False,
         )
         assert calls == ([1] if HAVE_NUMBA else [])
     finally:
@@ -594,7 +615,7 @@ def test_the_closure_products_are_numpys_bit_for_bit():
     T = 2
     R = loop_kernel.run_table(np.zeros((T, 3)), np.full((T, 3), -1.0), np.ones((T, 3)))
     X = loop_kernel.run_constants(1.0, GEOM, np.inf, 0.5, 1_000_000, False)  # no saturation
-    ct = CompiledLaw("ct", (np.zeros((T, 9)), np.zeros(6)))
+    ct = CompiledLaw(LawKind.ct, (np.zeros((T, 9)), np.zeros(6)))
     packed = F, _, V, _ = loop_kernel.pack_run(ct, R, X, S)
     fold = loop_kernel.fused_fold(packed)
     tree = loop_kernel._tree
@@ -615,7 +636,9 @@ def test_replaying_a_runs_torques_retraces_it_bit_for_bit():
     deterministic, and the loop's state and contact reads change nothing in it."""
     t, x = letter_like(0.8)
     offset = np.array([0.004, -0.004, 0.004])
-    r = execute(t, x, WritingPlane(), IncrementalNNController(), q0_offset=offset, progress=False)
+    r = execute(
+        t, x, scene=WritingPlane(), controller=IncrementalNNController(), q0_offset=offset, progress=False
+    )
     rp = replay(t, x, WritingPlane(), r.tau, q0_offset=offset, record=True)
     assert_array_equal(rp.q, r.q)
     assert rp.rtf > 0

@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from idmp.control._jit import HAVE_NUMBA
-from idmp.control.kernels import CompiledLaw
+from idmp.control.kernels import CompiledLaw, LawKind
 from pipeline.sim import ArmGeometry
 from pipeline.sim.loop_kernel import COLUMNS, RUN_WIDTH, _sense, pack_run, run_constants, unpack_run
 from pipeline.sim.phantom_kinematics import jacobian_transpose_kernel
@@ -67,7 +67,7 @@ def test_packing_keeps_the_run_table_first_and_writes_the_leakage_scale_back():
         rng.normal(size=14),
     )
     SI, SN = rng.integers(0, N, size=(T, K)), rng.integers(0, K, size=T)
-    law = CompiledLaw("nn", (P, SI, SN, SV, U, c, p))
+    law = CompiledLaw(LawKind.nn, (P, SI, SN, SV, U, c, p))
     F, I, V, U2 = pack_run(law, R, X)  # noqa: E741
     assert_array_equal(F, np.hstack([R, P, SV]))
     assert_array_equal(I, np.hstack([SN[:, None], SI]))
@@ -77,7 +77,7 @@ def test_packing_keeps_the_run_table_first_and_writes_the_leakage_scale_back():
     unpack_run(law, V)
     assert c.tolist() == [0.25]
     D, g = rng.normal(size=(T, 9)), rng.normal(size=6)
-    F, _, V, _ = pack_run(CompiledLaw("pd", (D, g)), R, X)
+    F, _, V, _ = pack_run(CompiledLaw(LawKind.pd, (D, g)), R, X)
     assert_array_equal(F, np.hstack([R, D]))
     assert_array_equal(V, np.concatenate([X, g]))
     with pytest.raises(ValueError, match="no fused step"):
