@@ -50,6 +50,7 @@ from scipy.signal import butter, savgol_filter, sosfiltfilt
 
 from pipeline.processing.segment import Demonstration
 from pipeline.runtime.errors import DataError
+from pipeline.runtime.ranges import at_least, integer, odd, one_of, positive, ranged
 
 __all__ = [
     "DERIVATIVES",
@@ -113,16 +114,21 @@ class AlignParams:
 
     drop_nonfinite: bool = False
     drop_backwards: bool = False
-    max_gap: float = 0.05
-    cutoff_hz: float = 20.0
-    filter_order: int = 4
-    idle_speed: float = 0.005
-    trim: str = "rest"
-    rest_tol: float = 7.5e-5
-    n_samples: int = 1000
-    derivative: str = "savgol"
-    savgol_window: int = 15
-    savgol_order: int = 3
+    # The range rules (pipeline.runtime.ranges) are checked when the configuration is composed.
+    # An interval above max_gap is refused: 0 would refuse every log.
+    max_gap: float = ranged(0.05, positive("s"))
+    # scipy.signal.butter's; at or above Nyquist the filter is skipped.
+    cutoff_hz: float = ranged(20.0, positive("Hz"))
+    filter_order: int = ranged(4, integer(1))  # scipy.signal.butter's N
+    idle_speed: float = ranged(0.005, at_least(0, "m/s"))
+    trim: str = ranged("rest", one_of(TRIMS))
+    rest_tol: float = ranged(7.5e-5, at_least(0, "m"))  # 0: no rest is ever recognised, nothing trimmed
+    # idmp.validation.check_time needs 3 samples.
+    n_samples: int = ranged(1000, integer(3))
+    derivative: str = ranged("savgol", one_of(DERIVATIVES))
+    # scipy.signal.savgol_filter's window_length (align rounds an even one up, but the rule asks for odd).
+    savgol_window: int = ranged(15, odd(1))
+    savgol_order: int = ranged(3, integer(2))  # deriv=2 of a lower order is identically 0
 
 
 @dataclass

@@ -13,16 +13,14 @@ from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
 import idmp
-import pipeline.config  # noqa: F401  (the schema)
 from idmp.control import AdaptiveNNController, Envelope, IncrementalRBF, NNGains
 from pipeline import app, registry
 from pipeline.app import ConfigError
+from pipeline.config import METHOD_SECTIONS
 from pipeline.config import validation as config_checks
-from pipeline.config.validation import RULES, validate
+from pipeline.config.validation import rules, schema_fields, validate
 from pipeline.runtime import errors
 from tests.conftest import PY, REPO, env, small_overrides
-
-SECTIONS = ("data", "align", "dmp", "idmp", "controller", "sim", "exp")
 
 
 def _compose(*overrides: str) -> DictConfig:
@@ -35,96 +33,11 @@ def _plain(cfg: DictConfig) -> DictConfig:
     return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True))
 
 
-#: One out-of-range value of every checked key.
-BAD: dict[str, Any] = {
-    "data.button_field": "buttons[first]",
-    "data.pose_field": "state..pose",
-    "data.position_scale": 0.0,
-    "data.kinematics": "touch_x",
-    "data.min_samples": 0,
-    "data.demos": [0, 0],
-    "data.cases": [""],
-    "data.stamp": "device",
-    "data.msg_paths": ["no/such/msg"],
-    "data.on_truncated": "ignore",
-    "align.max_gap": 0.0,
-    "align.cutoff_hz": -5.0,
-    "align.filter_order": -2,
-    "align.idle_speed": -1e-3,
-    "align.trim": "shortest",
-    "align.rest_tol": -1e-5,
-    "align.n_samples": 0,
-    "align.derivative": "euler",
-    "align.savgol_window": 14,
-    "align.savgol_order": 1,
-    "dmp.n_kernels": 0,
-    "dmp.K": 0.0,
-    "dmp.D": -1.0,
-    "dmp.o": 0.0,
-    "dmp.placement": "grid",
-    "dmp.overlap": 1.0,
-    "dmp.scaling": "log",
-    "dmp.seed": -1,
-    "dmp.truncation": 0.0,
-    "idmp.max_increments": -1,
-    "idmp.tol": 0.0,
-    "idmp.zeta": "tanh",
-    "idmp.feature_scale": 0.0,
-    "idmp.seed": -1,
-    "controller.methods": ["pd", "pd"],
-    "controller.envelope.v0": 0.0,
-    "controller.envelope.vinf": 0.0,
-    "controller.envelope.kappa": -1.0,
-    "controller.envelope.k1": 0.0,
-    "controller.envelope.k2": -1.0,
-    "controller.nn.Lambda": 0.0,
-    "controller.nn.K_tau": -0.1,
-    "controller.nn.k_b": -1.0,
-    "controller.nn.xi_max": 1.0,
-    "controller.nn.gamma": -1.0,
-    "controller.nn.k_s": -1.0,
-    "controller.nn.robust_u": -1.0,
-    "controller.nn.robust_varpi": 0.0,
-    "controller.nn.widths": [0.05, 0.05, 0.05],
-    "controller.nn.add_radius": 0.0,
-    "controller.nn.s_min": 1.0,
-    "controller.nn.n_lattice": 0,
-    "controller.pd.kp": -1.0,
-    "controller.pd.kd": -1.0,
-    "controller.computed_torque.kp": -1.0,
-    "controller.computed_torque.kd": -1.0,
-    "sim.scene": "table",
-    "sim.goals": "anywhere",
-    "sim.dt": 0.0,
-    "sim.model_error": 5.0,
-    "sim.model_seed": -1,
-    "sim.q0_offset": [0.0, 0.0],
-    "sim.tau_max": 0.0,
-    "sim.max_error": 0.0,
-    "sim.check_every": 0,
-    "sim.solver_iterations": 0,
-    "sim.placement.translation": [0.0, 0.0],
-    "sim.placement.yaw": float("inf"),
-    "sim.placement.scale": 0.0,
-    "sim.contact.stiffness": 0.0,
-    "sim.contact.damping": -1.0,
-    "sim.contact.friction": -0.1,
-    "sim.contact.force_error": -1.5,
-    "sim.contact.press_depth": -1e-3,
-    "sim.contact.contact_tol": -1.0,
-    "sim.contact.contact_band": -1.0,
-    "sim.record_hz": 0.0,
-    "sim.anchor": "start",
-    "sim.first_window": 0.0,
-    "exp.kind": "other",
-    "exp.fit_demo": -1,
-    "exp.n_kernels": [5, 5],
-    "exp.placements": ["time", "time"],
-    "exp.dmp_plus_solvers": ["local", "local"],
-    "exp.blocks": {"blocks_1": 0},
-}
+#: One out-of-range value of every checked key: each rule's own example, so a new ranged field is tried here
+#: with no edit of this file.
+BAD: dict[str, Any] = {key: rule.bad for key, rule in rules().items()}
 
-#: Keys of the six sections that have no range rule, and why.
+#: Fields of the method sections that have no range rule, and why (a bool needs none).
 NOT_RANGED = {
     "data.files": "paths: pipeline.logs.sources refuses one that does not exist, naming it",
     "data.topics.pose": "topic names: the reader refuses a missing one, listing the topics there are",
@@ -139,30 +52,33 @@ NOT_RANGED = {
 }
 
 
-def _leaves(node: Any, prefix: str = "") -> list[tuple[str, Any]]:
-    """(key, value) of every value under ``node``; a mapping of data (``exp.blocks``) is one value."""
-    if isinstance(node, dict) and prefix != "exp.blocks":
-        return [leaf for k, v in node.items() for leaf in _leaves(v, f"{prefix}.{k}" if prefix else str(k))]
-    return [(prefix, node)]
-
-
-def test_every_numeric_and_enumeration_key_has_a_rule() -> None:
-    cfg = OmegaConf.to_container(_compose("experiment=obstacle"), resolve=True, enum_to_str=True)
-    keys = {k for section in SECTIONS for k, v in _leaves(cfg[section], section) if not isinstance(v, bool)}
-    assert keys - NOT_RANGED.keys() == set(RULES), (
-        "give every new key a rule in pipeline/config/validation.py"
+def test_every_field_of_the_method_sections_has_a_rule() -> None:
+    unranged = {
+        key
+        for key, _, kind in schema_fields()
+        if key.split(".")[0] in METHOD_SECTIONS and kind is not bool and key not in rules()
+    }
+    assert sorted(unranged - NOT_RANGED.keys()) == [], (
+        "give these fields a rule (pipeline.runtime.ranges.ranged), or say in NOT_RANGED why they need none"
     )
-    assert set(BAD) == set(RULES)
+    assert sorted(NOT_RANGED.keys() - unranged) == [], "these NOT_RANGED keys have a rule, or are gone"
 
 
-@pytest.mark.parametrize("key", sorted(RULES))
+def test_every_ranged_field_is_a_key_of_the_composed_config() -> None:
+    cfg = _compose("experiment=obstacle")
+    assert [key for key in rules() if OmegaConf.select(cfg, key, default=KeyError) is KeyError] == []
+
+
+@pytest.mark.parametrize("key", sorted(rules()))
 def test_every_checked_key_refuses_an_out_of_range_value(key: str) -> None:
     cfg = _plain(_compose("experiment=obstacle"))
     OmegaConf.update(cfg, key, BAD[key], force_add=False)
     with pytest.raises(ConfigError) as info:
         validate(cfg)
-    message = str(info.value)
-    assert message.startswith(f"{key} = ") and ": expected " in message, message
+    message = str(info.value)  # this key's own refusal alone, not a relation's
+    assert message.startswith(f"{key} = ") and message.endswith(f": expected {rules()[key].expected}"), (
+        message
+    )
 
 
 @pytest.mark.parametrize("experiment", sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml")))
@@ -218,6 +134,17 @@ def test_relations_between_keys(overrides: list[str], message: str) -> None:
     validate(_compose("align.n_samples=3", "align.derivative=spline"))
 
 
+def test_a_relation_reads_only_ranged_keys() -> None:
+    # it is skipped while one of them is out of range, so it may take their types for granted
+    assert [k for relation in config_checks.RELATIONS for k in relation.keys if k not in rules()] == []
+
+
+def test_a_relation_is_silent_while_one_of_its_keys_is_refused() -> None:
+    with pytest.raises(ConfigError) as info:
+        validate(_compose("align.savgol_window=2"))  # the order, 3, is not below it either
+    assert str(info.value) == "align.savgol_window = 2: expected an odd integer >= 1"
+
+
 def test_several_bad_values_are_listed_together() -> None:
     with pytest.raises(ConfigError) as info:
         validate(_compose("align.cutoff_hz=-5", "sim.model_error=5"))
@@ -256,8 +183,6 @@ LIBRARY = {
     "controller.nn.Lambda": lambda v: AdaptiveNNController(Envelope(), NNGains(Lambda=v)),
     "controller.nn.widths": lambda v: IncrementalRBF(v, 3),
 }
-#: The library's out-of-range values: :data:`BAD`'s, but a width <= 0 (the length is the pipeline's check).
-LIBRARY_BAD = {**BAD, "controller.nn.widths": [0.05] * 5 + [0.0]}
 #: A value just inside each library-checked range: both the library and validate accept it.
 INSIDE = {
     "dmp.n_kernels": 1,
@@ -285,10 +210,10 @@ INSIDE = {
 @pytest.mark.parametrize("key", sorted(LIBRARY))
 def test_the_library_refuses_what_validate_refuses(key: str) -> None:
     with pytest.raises(idmp.ParameterError):
-        LIBRARY[key](LIBRARY_BAD[key])
+        LIBRARY[key](BAD[key])
     LIBRARY[key](INSIDE[key])
     cfg = _plain(_compose())
-    OmegaConf.update(cfg, key, LIBRARY_BAD[key])
+    OmegaConf.update(cfg, key, BAD[key])
     with pytest.raises(ConfigError, match=f"^{key} = "):
         validate(cfg)
     OmegaConf.update(cfg, key, INSIDE[key])
