@@ -1,4 +1,5 @@
-# Written by `python -m pipeline.tools.dvc_stages` from the stage registry (pipeline/registry.py): do not edit.
+# Written by `python -m pipeline.tools.dvc_stages` from the stage registry (pipeline/registry.py): do not
+# edit.
 # Every stage runs the Hydra app on the composed params.yaml (params_file=params.yaml), in one fixed run
 # directory (run_dir=runs/dvc):
 #   dvc repro                                   # runs what is out of date
@@ -14,16 +15,21 @@ stages:
     cmd: python -m pipeline.datagen.make_data --out data
     deps:
     - pipeline/__init__.py
+    - pipeline/datagen/__init__.py
     - pipeline/datagen/make_data.py
-    - pipeline/runtime/errors.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/obstacle.py
     - pipeline/logs/__init__.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
     - pipeline/logs/json_codec.py
+    - pipeline/logs/modes.py
     - pipeline/logs/scan.py
     - pipeline/logs/stream.py
     - pipeline/logs/writer.py
-    - pipeline/sim/obstacle_geometry.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/cli.py
+    - pipeline/runtime/errors.py
     outs:
     - data/lasa:
         cache: false
@@ -40,29 +46,34 @@ stages:
     - data/letters
     - data/obstacle
     - pipeline/__init__.py
-    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/demos.py
     - pipeline/contracts/stage.py
-    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/bags.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
     - pipeline/logs/json_codec.py
-    - pipeline/robots/haptic_devices.py
+    - pipeline/logs/modes.py
     - pipeline/logs/reader.py
     - pipeline/logs/scan.py
     - pipeline/logs/shapes.py
     - pipeline/logs/sources.py
     - pipeline/logs/stream.py
     - pipeline/logs/typestore.py
-    - pipeline/runtime/progress.py
+    - pipeline/processing/__init__.py
     - pipeline/processing/data_section.py
-    - pipeline/viz/recording.py
     - pipeline/processing/segment.py
+    - pipeline/robots/__init__.py
+    - pipeline/robots/haptic_devices.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/runtime/errors.py
+    - pipeline/runtime/progress.py
     - pipeline/stages/__init__.py
     - pipeline/stages/ingest.py
+    - pipeline/viz/__init__.py
+    - pipeline/viz/recording.py
     params:
     - data
     outs:
@@ -71,21 +82,40 @@ stages:
     cmd: ${app} stage=align
     deps:
     - ${run}/ingest
+    - idmp/__init__.py
+    - idmp/added_style.py
+    - idmp/basis.py
+    - idmp/dmp.py
+    - idmp/dmp_plus.py
+    - idmp/errors.py
+    - idmp/greville.py
+    - idmp/idmp.py
+    - idmp/integrate.py
+    - idmp/persistence.py
+    - idmp/phase.py
+    - idmp/primitive.py
+    - idmp/scaling.py
+    - idmp/transition.py
+    - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/demos.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/stage.py
-    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
+    - pipeline/processing/__init__.py
     - pipeline/processing/preprocess.py
-    - pipeline/runtime/progress.py
-    - pipeline/viz/recording.py
     - pipeline/processing/segment.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/runtime/errors.py
+    - pipeline/runtime/progress.py
+    - pipeline/runtime/ranges.py
     - pipeline/stages/__init__.py
     - pipeline/stages/align.py
+    - pipeline/viz/__init__.py
+    - pipeline/viz/recording.py
     params:
     - align
     - exp
@@ -121,7 +151,6 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/models.py
     - pipeline/contracts/plan.py
@@ -129,24 +158,30 @@ stages:
     - pipeline/contracts/runs.py
     - pipeline/contracts/scores.py
     - pipeline/contracts/stage.py
-    - pipeline/runtime/errors.py
     - pipeline/figures/__init__.py
     - pipeline/figures/common.py
     - pipeline/figures/skill_history.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/obstacle.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
+    - pipeline/processing/__init__.py
     - pipeline/processing/models.py
-    - pipeline/sim/obstacle_geometry.py
     - pipeline/processing/preprocess.py
-    - pipeline/runtime/progress.py
-    - pipeline/viz/recording.py
     - pipeline/processing/segment.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/runtime/errors.py
+    - pipeline/runtime/progress.py
+    - pipeline/runtime/ranges.py
     - pipeline/skills/__init__.py
     - pipeline/skills/history.py
     - pipeline/skills/layout.py
     - pipeline/skills/store.py
     - pipeline/stages/__init__.py
     - pipeline/stages/fit_dmp.py
+    - pipeline/viz/__init__.py
+    - pipeline/viz/recording.py
     params:
     - dmp
     - skills
@@ -173,25 +208,31 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/blends.py
     - pipeline/contracts/models.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/rollouts.py
     - pipeline/contracts/stage.py
-    - pipeline/runtime/errors.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
+    - pipeline/processing/__init__.py
     - pipeline/processing/models.py
-    - pipeline/runtime/parallel.py
     - pipeline/processing/preprocess.py
-    - pipeline/runtime/progress.py
-    - pipeline/viz/recording.py
     - pipeline/processing/segment.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/runtime/errors.py
+    - pipeline/runtime/parallel.py
+    - pipeline/runtime/progress.py
+    - pipeline/runtime/ranges.py
     - pipeline/stages/__init__.py
     - pipeline/stages/grow_idmp.py
+    - pipeline/viz/__init__.py
+    - pipeline/viz/recording.py
     params:
+    - dmp
+    - exp
     - idmp
     outs:
     - ${run}/grow_idmp
@@ -226,38 +267,55 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/runtime/artifacts.py
+    - pipeline/config/__init__.py
+    - pipeline/config/schema.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/models.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/rollouts.py
     - pipeline/contracts/runs.py
     - pipeline/contracts/stage.py
-    - pipeline/runtime/errors.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/obstacle.py
     - pipeline/logs/__init__.py
+    - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
+    - pipeline/logs/modes.py
+    - pipeline/logs/scan.py
+    - pipeline/logs/shapes.py
+    - pipeline/logs/stream.py
+    - pipeline/processing/__init__.py
     - pipeline/processing/models.py
-    - pipeline/sim/obstacle_geometry.py
-    - pipeline/runtime/parallel.py
     - pipeline/processing/preprocess.py
-    - pipeline/runtime/progress.py
-    - pipeline/viz/recording.py
     - pipeline/processing/segment.py
+    - pipeline/robots/__init__.py
+    - pipeline/robots/haptic_devices.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/runtime/code_digest.py
+    - pipeline/runtime/errors.py
+    - pipeline/runtime/parallel.py
+    - pipeline/runtime/progress.py
+    - pipeline/runtime/ranges.py
+    - pipeline/runtime/rundir.py
     - pipeline/sim/__init__.py
     - pipeline/sim/arm.py
     - pipeline/sim/execute.py
-    - pipeline/sim/phantom_kinematics.py
     - pipeline/sim/loop.py
     - pipeline/sim/loop_kernel.py
     - pipeline/sim/phantom.urdf
+    - pipeline/sim/phantom_kinematics.py
     - pipeline/sim/placement.py
     - pipeline/sim/plan_cache.py
     - pipeline/sim/scenes.py
+    - pipeline/sim/scoring.py
     - pipeline/sim/structure.py
     - pipeline/sim/world.py
-    - pipeline/stages/simulate/views.py
     - pipeline/stages/__init__.py
-    - pipeline/stages/simulate.py
+    - pipeline/stages/simulate/__init__.py
+    - pipeline/stages/simulate/views.py
+    - pipeline/viz/__init__.py
+    - pipeline/viz/recording.py
     params:
     - controller
     - sim
@@ -296,8 +354,6 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/runtime/artifacts.py
-    - pipeline/stages/score/claims.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/blends.py
     - pipeline/contracts/models.py
@@ -307,23 +363,27 @@ stages:
     - pipeline/contracts/runs.py
     - pipeline/contracts/scores.py
     - pipeline/contracts/stage.py
-    - pipeline/runtime/errors.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/obstacle.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
+    - pipeline/processing/__init__.py
     - pipeline/processing/models.py
-    - pipeline/sim/obstacle_geometry.py
-    - pipeline/runtime/parallel.py
     - pipeline/processing/preprocess.py
-    - pipeline/runtime/progress.py
-    - pipeline/viz/recording.py
     - pipeline/processing/segment.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/runtime/errors.py
+    - pipeline/runtime/parallel.py
+    - pipeline/runtime/progress.py
+    - pipeline/runtime/ranges.py
     - pipeline/sim/__init__.py
     - pipeline/sim/arm.py
     - pipeline/sim/execute.py
-    - pipeline/sim/phantom_kinematics.py
     - pipeline/sim/loop.py
     - pipeline/sim/loop_kernel.py
     - pipeline/sim/phantom.urdf
+    - pipeline/sim/phantom_kinematics.py
     - pipeline/sim/placement.py
     - pipeline/sim/plan_cache.py
     - pipeline/sim/scenes.py
@@ -331,7 +391,13 @@ stages:
     - pipeline/sim/structure.py
     - pipeline/sim/world.py
     - pipeline/stages/__init__.py
-    - pipeline/stages/score.py
+    - pipeline/stages/score/__init__.py
+    - pipeline/stages/score/claims.py
+    - pipeline/viz/__init__.py
+    - pipeline/viz/recording.py
+    params:
+    - exp
+    - sim
     outs:
     - ${run}/score
     - ${run}/scores.csv:
@@ -372,7 +438,6 @@ stages:
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
-    - pipeline/runtime/artifacts.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/blends.py
     - pipeline/contracts/claims.py
@@ -384,7 +449,6 @@ stages:
     - pipeline/contracts/runs.py
     - pipeline/contracts/scores.py
     - pipeline/contracts/stage.py
-    - pipeline/runtime/errors.py
     - pipeline/figures/__init__.py
     - pipeline/figures/accuracy.py
     - pipeline/figures/accuracy_summary.py
@@ -395,11 +459,14 @@ stages:
     - pipeline/figures/obstacle_growth.py
     - pipeline/figures/obstacle_targets.py
     - pipeline/figures/styles.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/obstacle.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
+    - pipeline/processing/__init__.py
     - pipeline/processing/models.py
-    - pipeline/sim/obstacle_geometry.py
     - pipeline/processing/preprocess.py
+    - pipeline/processing/segment.py
     - pipeline/report/__init__.py
     - pipeline/report/accuracy.py
     - pipeline/report/build.py
@@ -409,11 +476,21 @@ stages:
     - pipeline/report/simulation.py
     - pipeline/report/skill.py
     - pipeline/report/styles.py
-    - pipeline/processing/segment.py
+    - pipeline/runtime/__init__.py
+    - pipeline/runtime/artifacts.py
+    - pipeline/runtime/errors.py
+    - pipeline/runtime/ranges.py
     - pipeline/stages/__init__.py
     - pipeline/stages/report.py
     params:
     - exp
+    - data
+    - align
+    - dmp
+    - idmp
+    - controller
+    - sim
+    - skills
     outs:
     - ${run}/report
     - ${run}/report.md:

@@ -2,10 +2,9 @@
 run directory, publish its tables, and rebuild its recording.
 
 The run directory is Hydra's output directory, derived from the experiment and the overrides (see
-:mod:`pipeline.runtime.rundir`); ``run_dir=...`` fixes it (DVC does).  ``params_file=params.yaml`` replaces
-the
-method sections (``exp data align dmp idmp controller sim``) by those of a composed file, so that
-DVC's ``dvc exp run -S`` reaches the code.
+:mod:`pipeline.runtime.rundir`); ``run_dir=...`` fixes it (DVC does).  ``params_file=params.yaml``
+replaces the method sections (``exp data align dmp idmp controller sim``) by those of a composed file,
+so that DVC's ``dvc exp run -S`` reaches the code.
 
 The composed configuration is validated (:func:`pipeline.config.validation.validate`) before any stage
 runs.  What the user must fix -- a value out of range, bad data, a missing input, or a parameter the
@@ -35,7 +34,7 @@ from pipeline.contracts import scores
 from pipeline.report.markdown import relocate
 from pipeline.runtime import artifacts
 from pipeline.runtime.errors import ConfigError, DataError
-from pipeline.runtime.parallel import detach, effective_jobs, workers_started
+from pipeline.runtime.parallel import effective_jobs
 from pipeline.runtime.rundir import MissingInputError, RunDir, stage_keys
 from pipeline.skills import session as skill_session
 from pipeline.viz import recording
@@ -85,10 +84,7 @@ def execute(
     """Run the selected stages in ``run_path``; always rebuild the recording of what is complete.
 
     The stages run their cases in ``jobs`` processes (:func:`pipeline.runtime.parallel.effective_jobs`: one
-    inside a sweep whose launcher runs the variants in parallel).  Once they have started those
-    processes, a last stage that does not use them (``report``) runs in one of them while the
-    recording of the others is written here; what it logs is logged here and what it raises is
-    raised once the recording (without its tab) is written.
+    inside a sweep whose launcher runs the variants in parallel).
     """
     try:
         names = registry.select(
@@ -103,15 +99,10 @@ def execute(
     rd = RunDir(run_path, registry.specs(), stage_keys(cfg, registry.specs()))
     run_path.mkdir(parents=True, exist_ok=True)
     log.info("run dir %s: stages %s", run_path, ",".join(names))
-    detached: _DetachedStage | None = None
     try:
         for name in names:
             for need, source in rd.ensure_inputs(name, search):
                 log.info("%s: adopted up-to-date artifacts of %s from %s", name, need, source)
-            if name == names[-1] and _may_detach(registry.BY_NAME[name], cfg, jobs):
-                # The recording of the stages before it is written meanwhile, here.
-                detached = _DetachedStage(name, rd, cfg, jobs)
-                break
             started = time.time()
             try:
                 registry.run_stage(registry.BY_NAME[name], rd, cfg, bool(cfg.progress), jobs)
@@ -123,62 +114,13 @@ def execute(
     finally:
         try:
             if cfg.record:
-                late = detached.name if detached is not None else None
-                parts = [_part(rd, n, cfg) for n in rd.complete_stages() if n != late]
-                then = detached.finish if detached is not None else None
+                parts = [registry.BY_NAME[n].part(rd.stage_dir(n), cfg) for n in rd.complete_stages()]
                 recording.write_recording(
-                    run_path, recording_id, parts, name=f"{cfg.exp.name} {run_path.name}", then=then
+                    run_path, recording_id, parts, name=f"{cfg.exp.name} {run_path.name}"
                 )
         finally:
-            failure = detached.failure() if detached is not None else None
             publish_results(rd)
-    if failure is not None:
-        raise failure
     return names
-
-
-def _part(rd: RunDir, name: str, cfg: DictConfig) -> recording.Part:
-    return registry.BY_NAME[name].part(rd.stage_dir(name), cfg)
-
-
-def _may_detach(stage: registry.Stage, cfg: DictConfig, jobs: int) -> bool:
-    """Whether the last stage runs in a worker process while the recording is written: only with the
-    workers already started by this run (starting them costs more than the overlap saves), a
-    recording to write, and a stage that does not use the workers itself."""
-    return bool(cfg.record) and jobs > 1 and not stage.uses_workers and workers_started()
-
-
-class _DetachedStage:
-    """The last stage of a run, running in a worker process (:func:`pipeline.runtime.parallel.detach`)."""
-
-    def __init__(self, name: str, rd: RunDir, cfg: DictConfig, jobs: int) -> None:
-        self.name, self.rd, self.cfg, self.started = name, rd, cfg, time.time()
-        self._call = detach(registry.run_named_stage, name, rd, cfg, bool(cfg.progress), jobs=jobs)
-        self._error: BaseException | None = None
-        self._joined = False
-
-    def _join(self) -> None:
-        if self._joined:
-            return
-        self._joined = True
-        try:
-            self._call.result()
-        except ParameterError as exc:
-            self._error = ConfigError(f"{self.name}: {exc}")
-        except Exception as exc:  # raised once the recording of the rest is written
-            self._error = exc
-        else:
-            log.info("%s: done in %.2f s", self.name, time.time() - self.started)
-
-    def finish(self) -> list[recording.Part]:
-        """Wait for the stage; its part of the recording if it completed."""
-        self._join()
-        return [_part(self.rd, self.name, self.cfg)] if self.rd.is_complete(self.name) else []
-
-    def failure(self) -> BaseException | None:
-        """Wait for the stage; what it raised, if it failed."""
-        self._join()
-        return self._error
 
 
 def search_roots(cfg: DictConfig, run_path: Path) -> list[Path]:

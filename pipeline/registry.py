@@ -1,7 +1,8 @@
 """The registry of stages, in the order they run: the one list the CLI, the run directory, the
 recording and ``dvc.yaml`` are derived from.
 
-Each stage module (``pipeline/stages/<name>.py``) provides
+Each stage module (``pipeline/stages/<name>``) is a :class:`~pipeline.contracts.stage.StageModule`,
+checked when :data:`STAGES` is built:
 
 ``ROOT``
     its entity root in the recording;
@@ -11,22 +12,28 @@ Each stage module (``pipeline/stages/<name>.py``) provides
 ``record(rec, stage_dir, cfg)`` and ``views(stage_dir, cfg)``
     log those artifacts to the rerun recording, and the blueprint tab that shows them.
 
-A stage's ``sections`` (the config sections it reads), its ``needs`` and its code define its cache key
-(:func:`pipeline.runtime.rundir.stage_keys`).
+``ctx.cfg`` and the ``cfg`` of ``record`` and ``views`` hold the typed sections (the dataclasses of
+:mod:`pipeline.config.schema`) of exactly the ``sections`` the stage declares; reading another one is an
+:class:`~pipeline.contracts.stage.UndeclaredSectionError`.  Those sections, its ``needs`` and its code
+define its cache key (:func:`pipeline.runtime.rundir.stage_keys`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
+import typing
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
-from pipeline.contracts.stage import StageContext
+from pipeline import config
+from pipeline.contracts.stage import StageConfig, StageContext, StageModule, missing_members
 from pipeline.runtime.rundir import RunDir, StageSpec
 from pipeline.stages import align, fit_dmp, grow_idmp, ingest, report, score, simulate
 from pipeline.viz.recording import Part
@@ -34,18 +41,42 @@ from pipeline.viz.recording import Part
 log = logging.getLogger(__name__)
 
 
+def _section_types() -> dict[str, type]:
+    """Every section of the configuration (a field of :class:`pipeline.config.Config` whose type is a
+    dataclass: ``sim`` -> :class:`pipeline.config.SimConfig`), by name."""
+    hints = typing.get_type_hints(config.Config)
+    return {
+        f.name: hints[f.name]
+        for f in dataclasses.fields(config.Config)
+        if dataclasses.is_dataclass(hints[f.name])
+    }
+
+
+#: The configuration's sections and their schema dataclasses.
+SECTION_TYPES: dict[str, type] = _section_types()
+
+
+def typed_section(cfg: DictConfig, section: str) -> Any:
+    """Section ``section`` of ``cfg`` as its schema dataclass (enums as enums, floats as floats)."""
+    schema = SECTION_TYPES[section]
+    node = cfg.get(section)
+    if OmegaConf.get_type(node) is not schema:  # a test's partial config: completed by the schema
+        node = OmegaConf.structured(schema) if node is None else OmegaConf.merge(schema, node)
+    return OmegaConf.to_object(node)
+
+
+class StageInterfaceError(TypeError):
+    """A stage module lacks a member of :class:`~pipeline.contracts.stage.StageModule`."""
+
+
 @dataclass(frozen=True)
 class Stage:
     """A stage: its bookkeeping spec, its module, and the files DVC watches besides its code."""
 
     spec: StageSpec
-    module: ModuleType
+    module: StageModule
     #: DVC dependencies besides the stage's code and its needs' outputs (the logs ``ingest`` reads).
     data_deps: tuple[str, ...] = ()
-    #: Whether the stage runs its cases in the worker processes
-    # (:func:`pipeline.runtime.parallel.map_ordered`);
-    #: a stage that does not can itself run in one (:func:`pipeline.app.execute`).
-    uses_workers: bool = False
 
     @property
     def name(self) -> str:
@@ -55,27 +86,61 @@ class Stage:
     def root(self) -> str:
         return self.module.ROOT
 
+    def config(self, cfg: DictConfig) -> StageConfig:
+        """The typed sections of ``cfg`` this stage declares, and no other."""
+        return StageConfig(self.name, {s: typed_section(cfg, s) for s in self.spec.sections}, SECTION_TYPES)
+
     def part(self, stage_dir: Path, cfg: DictConfig) -> Part:
         """What the complete stage contributes to the recording."""
+        view = self.config(cfg)
         return Part(
-            lambda rec: self.module.record(rec, stage_dir, cfg), self.module.views(stage_dir, cfg), self.root
+            lambda rec: self.module.record(rec, stage_dir, view),
+            self.module.views(stage_dir, view),
+            self.root,
         )
 
 
-def _stage(module: ModuleType, needs: tuple[str, ...], sections: tuple[str, ...], **extra) -> Stage:
+def declare(
+    module: ModuleType, needs: tuple[str, ...], sections: tuple[str, ...], data_deps: tuple[str, ...] = ()
+) -> Stage:
+    """The stage of ``module``: it ``needs`` those stages' artifacts and reads those config ``sections``.
+
+    Raises
+    ------
+    StageInterfaceError
+        If ``module`` is not a :class:`~pipeline.contracts.stage.StageModule` (naming what it lacks).
+    ValueError
+        If a section is not one of the configuration's.
+    """
+    missing = missing_members(module)  # what isinstance does not tell: the names, and callability
+    if missing or not isinstance(module, StageModule):
+        raise StageInterfaceError(
+            f"stage module {module.__name__} lacks {', '.join(missing)} of the stage "
+            "interface (pipeline.contracts.stage.StageModule: ROOT, run, record, views)"
+        )
+    unknown = [s for s in sections if s not in SECTION_TYPES]
+    if unknown:
+        raise ValueError(
+            f"stage module {module.__name__} declares {unknown}, not sections of the configuration "
+            f"({', '.join(SECTION_TYPES)})"
+        )
     name = module.__name__.rsplit(".", 1)[1]
-    return Stage(StageSpec(name, needs, sections, module=module.__name__), module, **extra)
+    return Stage(StageSpec(name, needs, sections, module=module.__name__), module, data_deps)
 
 
-#: Every stage, in run order; "all" in ``stage=`` means this whole sequence.
+#: Every stage, in run order; "all" in ``stage=`` means this whole sequence.  Each declares exactly the
+#: config sections it (its run, record and views) reads: tests/pipeline/test_registry.py holds it to that.
 STAGES: tuple[Stage, ...] = (
-    _stage(ingest, (), ("data",), data_deps=("data/lasa", "data/letters", "data/obstacle")),
-    _stage(align, ("ingest",), ("align", "exp", "skills")),
-    _stage(fit_dmp, ("align",), ("dmp", "skills")),
-    _stage(grow_idmp, ("align", "fit_dmp"), ("idmp",), uses_workers=True),
-    _stage(simulate, ("align", "fit_dmp", "grow_idmp"), ("controller", "sim"), uses_workers=True),
-    _stage(score, ("align", "fit_dmp", "grow_idmp", "simulate"), (), uses_workers=True),
-    _stage(report, ("align", "fit_dmp", "grow_idmp", "simulate", "score"), ("exp",)),
+    declare(ingest, (), ("data",), data_deps=("data/lasa", "data/letters", "data/obstacle")),
+    declare(align, ("ingest",), ("align", "exp", "skills")),
+    declare(fit_dmp, ("align",), ("dmp", "skills")),
+    declare(grow_idmp, ("align", "fit_dmp"), ("dmp", "exp", "idmp")),
+    declare(simulate, ("align", "fit_dmp", "grow_idmp"), ("controller", "sim")),
+    declare(score, ("align", "fit_dmp", "grow_idmp", "simulate"), ("exp", "sim")),
+    # report.md shows the method's whole configuration (pipeline.report.build.config_section)
+    declare(
+        report, ("align", "fit_dmp", "grow_idmp", "simulate", "score"), (*config.METHOD_SECTIONS, "skills")
+    ),
 )
 NAMES: tuple[str, ...] = tuple(s.name for s in STAGES)
 BY_NAME = {s.name: s for s in STAGES}
@@ -101,12 +166,6 @@ def select(stage: str | Sequence[str]) -> list[str]:
     return [s for s in NAMES if s in wanted]
 
 
-def run_named_stage(name: str, run_dir: RunDir, cfg: DictConfig, progress: bool, jobs: int = 1) -> list[Path]:
-    """:func:`run_stage` of the stage called ``name`` (what a worker process is handed: a name pickles,
-    a module does not)."""
-    return run_stage(BY_NAME[name], run_dir, cfg, progress, jobs)
-
-
 def run_stage(stage: Stage, run_dir: RunDir, cfg: DictConfig, progress: bool, jobs: int = 1) -> list[Path]:
     """Run one stage inside ``run_dir``: invalidate, compute, and mark complete last."""
     started = time.time()
@@ -115,7 +174,7 @@ def run_stage(stage: Stage, run_dir: RunDir, cfg: DictConfig, progress: bool, jo
     out = run_dir.begin(stage.name)
     if inputs:
         log.info("%s: reading the artifacts of %s in %s", stage.name, ", ".join(inputs), run_dir.path)
-    outputs = stage.module.run(StageContext(stage.name, cfg, out, inputs, progress, jobs))
+    outputs = stage.module.run(StageContext(stage.name, stage.config(cfg), out, inputs, progress, jobs))
     run_dir.finish(stage.name, started, outputs)
     names = [str(p.relative_to(out)) for p in outputs]
     listed = ", ".join(names) if len(names) <= 6 else f"{', '.join(names[:3])}, ... ({len(names)} files)"

@@ -3,7 +3,8 @@ how ``python -m pipeline.tools.inspect_logs`` shows what ingest would cut."""
 
 from __future__ import annotations
 
-from omegaconf import DictConfig
+import dataclasses
+from typing import Any
 
 from pipeline.logs.haptic_log import HapticLog, Topics
 from pipeline.logs.reader import read_log
@@ -12,19 +13,21 @@ from pipeline.logs.sources import Recording
 __all__ = ["read_recording", "topics_of"]
 
 
-def topics_of(data: DictConfig) -> Topics:
-    """The topic names of ``data.topics``."""
-    return Topics(**{k: data.topics[k] for k in ("pose", "button", "wrench", "joints")})
+def topics_of(data: Any) -> Topics:
+    """The topic names of ``data.topics``; ``data`` is the ``data`` section as its schema dataclass,
+    :class:`pipeline.config.DataConfig` (typed ``Any`` here, as this layer is below the schema's)."""
+    return Topics(**{f.name: getattr(data.topics, f.name) for f in dataclasses.fields(Topics)})
 
 
-def read_recording(recording: Recording, data: DictConfig) -> HapticLog:
-    """One recording read with the ``data`` section's topics and options."""
+def read_recording(recording: Recording, data: Any) -> HapticLog:
+    """One recording read with the ``data`` section's topics and options (a
+    :class:`pipeline.config.DataConfig`)."""
     return read_log(
         recording.path,
         topics_of(data),
         button_field=data.button_field,
-        on_truncated=str(data.on_truncated),
-        stamp=str(data.stamp),
+        on_truncated=data.on_truncated,
+        stamp=data.stamp,
         pose_field=data.pose_field,
         frame=data.frame,
         kinematics=data.kinematics,

@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
 
 
-def make(cls: type, dmp_cfg: DictConfig, **override: Any) -> Any:
-    """``cls(**conf/dmp)``, passing only the keys ``cls`` accepts (DMP+ alone takes ``truncation``)."""
-    kwargs = OmegaConf.to_container(dmp_cfg, resolve=True, enum_to_str=True)
-    kwargs.update(override)
+def make(cls: type, section: Any, **override: Any) -> Any:
+    """``cls(**section, **override)``, passing only the keys ``cls`` accepts (DMP+ alone takes
+    ``truncation``).
+
+    ``section`` is a config section as its schema dataclass (the ``dmp`` section's
+    :class:`pipeline.config.DMPConfig`; typed ``Any`` here, as this layer is below the schema's).
+    """
+    kwargs = {**dataclasses.asdict(section), **override}
     # Keyword arguments a subclass forwards (**kwargs) are those of its bases' constructors.
     accepted = {
         name

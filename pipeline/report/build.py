@@ -10,7 +10,7 @@ stage: the skills are read from their files) and writes, into the report stage's
 * *Growth*: Algorithm 1's e per increment of every grown skill (``growth.png``);
 * the simulation (:mod:`~pipeline.report.simulation`);
 * *Scores*: the trajectory rows of ``scores.csv`` as one table;
-* the composed configuration.
+* the configuration: every section the report stage declares (the method's), as composed.
 
 The checks of the paper's claims are rows of ``scores.csv`` (the ``score`` stage computes them); the
 report reads them there and compares them with :mod:`pipeline.contracts.claims`, so nothing it states
@@ -24,7 +24,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 
 from pipeline.contracts import blends, models, rollouts, scores
 from pipeline.contracts import plan as plan_contract
@@ -34,6 +34,7 @@ from pipeline.contracts.report import REPORT
 from pipeline.contracts.rollouts import Rollout, placement_suffix
 from pipeline.contracts.runs import RunEntry
 from pipeline.contracts.scores import Score
+from pipeline.contracts.stage import StageConfig
 from pipeline.figures import growth
 from pipeline.report import accuracy, obstacle, simulation, skill, styles
 from pipeline.report.markdown import Section, md_table
@@ -48,7 +49,7 @@ DETAILED_METRICS = ("mse_mm2", "max_dev_mm", "n_params", "increments")
 
 
 def header(
-    cfg: DictConfig, plan: Plan, rows: Sequence[Score], run_dir: Path, warnings: Sequence[str] = ()
+    cfg: StageConfig, plan: Plan, rows: Sequence[Score], run_dir: Path, warnings: Sequence[str] = ()
 ) -> str:
     """Which experiment (and the stages' ``warnings`` under its title), how to run it again, on which
     code, on which cases, with which methods."""
@@ -142,9 +143,10 @@ def scores_table(rows: Sequence[Score], entries: Sequence[RunEntry]) -> str:
     return md_table(["case", "metric", *methods], table)
 
 
-def config_section(cfg: DictConfig) -> str:
-    """The composed configuration (without Hydra's own section), folded: it reproduces the run."""
-    config_yaml = OmegaConf.to_yaml(OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"]))
+def config_section(cfg: StageConfig) -> str:
+    """The sections of the configuration the stage declares (the method's, which reproduce the run's
+    results), folded."""
+    config_yaml = OmegaConf.to_yaml({name: OmegaConf.structured(getattr(cfg, name)) for name in cfg.declared})
     return (
         "## Configuration\n\n<details><summary>composed config</summary>\n\n```yaml\n"
         + config_yaml
@@ -153,7 +155,7 @@ def config_section(cfg: DictConfig) -> str:
 
 
 def experiment_section(
-    cfg: DictConfig,
+    cfg: StageConfig,
     plan: Plan,
     inputs: Mapping[str, Path],
     fitted: Sequence[Rollout],
@@ -166,7 +168,7 @@ def experiment_section(
     if plan.skill is not None:
         return skill.section(plan, grown)
     if plan.kind is Kind.self:
-        return accuracy.section(plan, [*fitted, *grown], rows, out, int(cfg.dmp.n_kernels))
+        return accuracy.section(plan, [*fitted, *grown], rows, out, cfg.dmp.n_kernels)
     aligned = plan_contract.load_aligned(inputs["align"])
     sim_dir = inputs.get("simulate")
     executed = simulation.load_executed(sim_dir, entries) if sim_dir is not None else []
@@ -180,13 +182,13 @@ def experiment_section(
     return obstacle.section(plan, aligned, grown, rows, skills, base, grown_models, executed, out)
 
 
-def build(cfg: DictConfig, inputs: Mapping[str, Path], out: Path, run_dir: Path) -> list[Path]:
+def build(cfg: StageConfig, inputs: Mapping[str, Path], out: Path, run_dir: Path) -> list[Path]:
     """Write ``report.md`` and its figures into ``out``; return their paths (``report.md`` last).
 
     Parameters
     ----------
-    cfg : DictConfig
-        The composed configuration (``exp.name``, ``dmp.n_kernels``; shown whole at the end).
+    cfg : StageConfig
+        The report stage's sections (``exp.name``, ``dmp.n_kernels``; all shown at the end).
     inputs : mapping of str to Path
         The directories of ``align``, ``fit_dmp``, ``grow_idmp``, ``simulate`` and ``score``.
     out : Path

@@ -3,7 +3,9 @@
 The code of a stage is the source of its module and of every project module it imports, directly or
 not, found by reading the sources (:mod:`ast`), not by importing them.  Imports inside functions count
 too (the stages import the heavy parts of the library lazily), and importing ``a.b.c`` counts as
-importing the packages ``a`` and ``a.b`` as well, since Python runs their ``__init__.py``.  Data files
+importing the packages ``a`` and ``a.b`` as well, since Python runs their ``__init__.py``.  Imports
+under ``if TYPE_CHECKING:`` do not: they name types for annotations and never run (a stage annotates
+with the config schema's dataclasses, whose code is not the stage's).  Data files
 next to those modules (``pipeline/sim/phantom.urdf``, say) are part of the code: the simulator reads them.
 
 Only the project packages (:data:`PROJECT_PACKAGES`) are followed; third-party libraries are not.
@@ -14,7 +16,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import importlib.util
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from functools import cache
 from pathlib import Path
 
@@ -139,9 +141,22 @@ def _imports(name: str, path: Path, mtime_ns: int) -> tuple[str, ...]:
     return tuple(_imported_names(name, path))
 
 
+def _run_nodes(tree: ast.AST) -> Iterator[ast.AST]:
+    """Every node of ``tree`` (as :func:`ast.walk`) but those in the body of ``if TYPE_CHECKING:``."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        test = node.test if isinstance(node, ast.If) else None
+        if getattr(test, "id", getattr(test, "attr", None)) == "TYPE_CHECKING":
+            todo.extend(node.orelse)
+        else:
+            todo.extend(ast.iter_child_nodes(node))
+
+
 def _imported_names(name: str, path: Path) -> Iterable[str]:
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    for node in ast.walk(ast.parse(path.read_bytes(), filename=str(path))):
+    for node in _run_nodes(ast.parse(path.read_bytes(), filename=str(path))):
         if isinstance(node, ast.Import):
             yield from (alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):

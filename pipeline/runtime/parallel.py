@@ -10,20 +10,14 @@ task is a pure function of its arguments, the stage's artifacts are the same wha
 
 from __future__ import annotations
 
-import logging
 import os
-import traceback
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from joblib import Parallel, delayed, parallel_config
 from threadpoolctl import threadpool_limits
 
 from pipeline.runtime.progress import progress
-
-#: Whether this process has started its worker processes (a parallel :func:`map_ordered`): they stay
-#: alive, so later work can be handed to one without paying a start-up.
-_workers_started = False
 
 #: Fewer tasks than this per worker are done here: starting the workers (each imports numpy, numba's
 #: kernels, pybullet and rerun: seconds) would cost more than they save.
@@ -71,81 +65,6 @@ def map_ordered(
     bar = {"desc": desc, "unit": unit, "enabled": enabled, "total": len(tasks)}
     if jobs <= 1 or len(tasks) < MIN_TASKS_PER_WORKER * jobs:
         return list(progress((fn(*task) for task in tasks), **bar))
-    global _workers_started
-    _workers_started = True
     with parallel_config(backend="loky", inner_max_num_threads=1):
         runner = Parallel(n_jobs=min(jobs, len(tasks)), return_as="generator")
         return list(progress(runner(delayed(_single_threaded)(fn, *task) for task in tasks), **bar))
-
-
-def workers_started() -> bool:
-    """Whether a parallel :func:`map_ordered` of this process has started the worker processes."""
-    return _workers_started
-
-
-class _Collect(logging.Handler):
-    """Keeps a worker's log records, formatted, to be handled again in the parent."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.records: list[logging.LogRecord] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        record.msg, record.args = record.getMessage(), None  # plain, so it pickles
-        record.exc_info = record.exc_text = None
-        self.records.append(record)
-
-
-def _logged(
-    level: int, fn: Callable[..., Any], *args: Any
-) -> tuple[list[logging.LogRecord], Any, BaseException | None]:
-    """``fn(*args)`` in a worker, with what it logs (and warns) at ``level`` or above kept."""
-    root, handler = logging.getLogger(), _Collect()
-    previous = root.level
-    root.addHandler(handler)
-    root.setLevel(level)
-    logging.captureWarnings(True)
-    try:
-        with threadpool_limits(limits=1):
-            return handler.records, fn(*args), None
-    except Exception as exc:  # handed to the parent with the records logged before it
-        exc.add_note(f"(in worker process {os.getpid()})\n{traceback.format_exc()}")
-        return handler.records, None, exc
-    finally:
-        root.removeHandler(handler)
-        root.setLevel(previous)
-
-
-class Detached:
-    """A call running in one of the worker processes; :meth:`result` waits for it."""
-
-    def __init__(self, outputs: Iterator[Any]) -> None:
-        self._outputs: Iterator[Any] | None = outputs
-        self._value: tuple[Any, BaseException | None] = (None, None)
-
-    def result(self) -> Any:
-        """The call's value, once it has returned; what it logged is logged here first (records of
-        the worker, handled by this process's loggers); what it raised is raised here."""
-        if self._outputs is not None:
-            records, value, error = next(self._outputs)
-            self._outputs = None
-            for record in records:
-                logging.getLogger(record.name).handle(record)
-            self._value = (value, error)
-        value, error = self._value
-        if error is not None:
-            raise error
-        return value
-
-
-def detach(fn: Callable[..., Any], *args: Any, jobs: int) -> Detached:
-    """Start ``fn(*args)`` in one of the (started) worker processes and return at once.
-
-    ``fn`` is a module-level function; the pool is the one :func:`map_ordered` uses with ``jobs``
-    workers, so a started pool is reused, not restarted.
-    """
-    level = logging.getLogger().getEffectiveLevel()
-    with parallel_config(backend="loky", inner_max_num_threads=1):
-        # joblib dispatches the task before it returns the generator; the result is read on demand
-        outputs = Parallel(n_jobs=jobs, return_as="generator")([delayed(_logged)(level, fn, *args)])
-    return Detached(iter(outputs))

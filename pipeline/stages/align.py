@@ -13,26 +13,33 @@ is grown towards.  Artifacts: :mod:`pipeline.contracts.plan`.
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig
 
 from pipeline.contracts import demos as demos_contract
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.plan import Kind, Plan, Task, demo_id
-from pipeline.contracts.stage import StageContext
+from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.processing import preprocess
 from pipeline.runtime.errors import DataError
 from pipeline.runtime.progress import progress
 from pipeline.viz.recording import grouped, log_task_frames, log_trace, spatial3d_per_group
+
+if TYPE_CHECKING:  # annotations only: the schema is not the stage's code (its cache key)
+    from pipeline.config import ExperimentConfig, SkillsConfig
 
 log = logging.getLogger(__name__)
 
 ROOT = "/align"
 
 
-def make_plan(exp: DictConfig, by_case: dict[str, list[int]], skills: DictConfig | None = None) -> Plan:
+def make_plan(
+    exp: ExperimentConfig, by_case: dict[str, list[int]], skills: SkillsConfig | None = None
+) -> Plan:
     """The tasks of the experiment, with experiment 1's within-run comparisons: every case once per
     kernel count of ``exp.n_kernels`` (case ``<case>.k<n>``), and the kernel placements and DMP+
     solvers every task is fitted with.
@@ -55,27 +62,31 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]], skills: DictConfig
             )
         return demo_id(case, indices[exp.fit_demo])
 
-    blocks = dict(exp.blocks)
-    kind = Kind(exp.kind)
+    blocks = exp.blocks
+    kind = exp.kind
     skill = None if skills is None else skills.name
     if skill is not None:
         tasks = _skill_tasks(exp, by_case, skill, skills.version, skills.style, pick)
     elif kind is Kind.self:
-        tasks = [Task(c, c, [pick(c)], pick(c), c, c) for c in sorted(by_case)]
+        tasks = [
+            Task(case=c, source=c, base=[pick(c)], target=pick(c), base_name=c, base_source=c)
+            for c in sorted(by_case)
+        ]
     else:
         if len(exp.base) != 1:
-            raise DataError(
-                f"exp.kind={kind.value} needs exactly one base case, got exp.base={list(exp.base)}"
-            )
+            raise DataError(f"exp.kind={kind.value} needs exactly one base case, got exp.base={exp.base}")
         (base,) = exp.base
         pick(base)
         base_ids = [demo_id(base, i) for i in by_case[base]] if exp.fit_all_base_demos else [pick(base)]
-        tasks = [Task(c, c, base_ids, pick(c), base, base) for c in exp.targets]
+        tasks = [
+            Task(case=c, source=c, base=base_ids, target=pick(c), base_name=base, base_source=base)
+            for c in exp.targets
+        ]
     tasks = [
         Task(**{**vars(t), "n_blocks": blocks.get(t.source), "base_n_blocks": blocks.get(t.base_source)})
         for t in tasks
     ]
-    counts = [int(n) for n in exp.n_kernels]
+    counts = list(exp.n_kernels)
     if counts:
         if kind is not Kind.self:
             raise DataError(
@@ -88,17 +99,22 @@ def make_plan(exp: DictConfig, by_case: dict[str, list[int]], skills: DictConfig
             for n in counts
         ]
     return Plan(
-        kind,
-        tasks,
-        [p.value for p in exp.placements],
-        [s.value for s in exp.dmp_plus_solvers],
-        skill,
-        None if skills is None else skills.version,
+        kind=kind,
+        tasks=tasks,
+        placements=[p.value for p in exp.placements],
+        dmp_plus_solvers=[s.value for s in exp.dmp_plus_solvers],
+        skill=skill,
+        skill_version=None if skills is None else skills.version,
     )
 
 
 def _skill_tasks(
-    exp: DictConfig, by_case: dict[str, list[int]], skill: str, version: int | None, style: str | None, pick
+    exp: ExperimentConfig,
+    by_case: dict[str, list[int]],
+    skill: str,
+    version: int | None,
+    style: str | None,
+    pick: Callable[[str], str],
 ) -> list[Task]:
     """The tasks of a session of a stored skill (see :func:`make_plan`); ``style`` renames the one case
     of a session that adds a style to a multi-style skill."""
@@ -106,7 +122,17 @@ def _skill_tasks(
     if version is not None:
         if style is not None and len(cases) != 1:
             raise DataError(f"skills.style={style} names one new style; the logs give the cases {cases}")
-        return [Task(style or c, c, [], pick(c), f"{skill}.v{version}", skill) for c in cases]
+        return [
+            Task(
+                case=style or c,
+                source=c,
+                base=[],
+                target=pick(c),
+                base_name=f"{skill}.v{version}",
+                base_source=skill,
+            )
+            for c in cases
+        ]
     if len(cases) != 1:
         raise DataError(
             f"creating skill {skill!r} needs the demonstrations of one case; the logs give {cases}: "
@@ -114,14 +140,13 @@ def _skill_tasks(
         )
     (case,) = cases
     base_ids = [demo_id(case, i) for i in by_case[case]] if exp.fit_all_base_demos else [pick(case)]
-    return [Task(case, case, base_ids, pick(case), case, case)]
+    return [Task(case=case, source=case, base=base_ids, target=pick(case), base_name=case, base_source=case)]
 
 
 def run(ctx: StageContext) -> list[Path]:
-    params = preprocess.AlignParams(**ctx.cfg.align)
     demos = demos_contract.load(ctx.input("ingest"))
     aligned = {
-        demo_id(d.source, d.index): preprocess.align(d, params)
+        demo_id(d.source, d.index): preprocess.align(d, ctx.cfg.align)
         for d in progress(demos, desc="align", unit="demo", enabled=ctx.progress)
     }
     by_case: dict[str, list[int]] = {}
@@ -144,7 +169,7 @@ def run(ctx: StageContext) -> list[Path]:
     return plan_contract.save(ctx.out, aligned, plan)
 
 
-def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/align/<source>/<index>``: the aligned trajectory over timeline ``time``."""
     aligned = plan_contract.load_aligned(stage_dir)
     log_task_frames(rec, ROOT, grouped((d.source, d.x) for d in aligned.values()))
@@ -152,7 +177,7 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
         log_trace(rec, f"{ROOT}/{key}", demo.t, demo.x, label=f"{demo.source} {demo.index}")
 
 
-def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """The aligned demonstrations in 3-D (from above when they lie in the z = 0 plane), one sub-tab per
     source when there are several."""
     try:

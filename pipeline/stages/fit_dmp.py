@@ -22,18 +22,18 @@ import shutil
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig
 
 import idmp
 from pipeline.contracts import models, rollouts
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.rollouts import Method, Rollout, method_label
-from pipeline.contracts.stage import StageContext
+from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.processing.models import make, rollout_to
 from pipeline.processing.preprocess import AlignedDemo
 from pipeline.runtime import artifacts
@@ -50,6 +50,9 @@ from pipeline.viz.recording import (
     spatial3d_per_group,
 )
 
+if TYPE_CHECKING:  # annotations only: the schema is not the stage's code (its cache key)
+    from pipeline.config import DMPConfig, SkillsConfig
+
 log = logging.getLogger(__name__)
 
 ROOT = "/dmp"
@@ -57,7 +60,7 @@ ROOT = "/dmp"
 LINEAGE = "lineage.json"
 
 
-def fit(cls: type, dmp_cfg: DictConfig, demos: Sequence[AlignedDemo], **override: Any) -> tuple[Any, float]:
+def fit(cls: type, dmp_cfg: DMPConfig, demos: Sequence[AlignedDemo], **override: Any) -> tuple[Any, float]:
     """A model of ``cls`` fitted to one or several aligned demonstrations, and its wall time."""
     start = time.perf_counter()
     model = make(cls, dmp_cfg, **override)
@@ -69,7 +72,7 @@ def fit(cls: type, dmp_cfg: DictConfig, demos: Sequence[AlignedDemo], **override
     return model, time.perf_counter() - start
 
 
-def stored_skill(skills: DictConfig, plan: plan_contract.Plan) -> StoredVersion | None:
+def stored_skill(skills: SkillsConfig, plan: plan_contract.Plan) -> StoredVersion | None:
     """The stored version the plan grows (read from ``skills.store``, verified), or None."""
     if not plan.grows_stored_skill:
         return None
@@ -78,7 +81,7 @@ def stored_skill(skills: DictConfig, plan: plan_contract.Plan) -> StoredVersion 
     return stored
 
 
-def lineage_of(skills: DictConfig, stored: StoredVersion) -> list[dict[str, Any]]:
+def lineage_of(skills: SkillsConfig, stored: StoredVersion) -> list[dict[str, Any]]:
     """Per version of the stored skill's line, oldest first, up to the one grown: its increments
     (cumulative), network size and first-second tracking error -- what the recording draws."""
     rows = {r.version: r for r in history(SkillStore(skills.store), stored.name)}
@@ -147,7 +150,18 @@ def run(ctx: StageContext) -> list[Path]:
                 y = rollout_to(model, target.t, target.x)
                 n = n_weights(model)
                 out.append(
-                    Rollout(task.case, method, label, target.t, y, target.x, fit_s, n, placement, solver)
+                    Rollout(
+                        case=task.case,
+                        method=method,
+                        label=label,
+                        t=target.t,
+                        y=y,
+                        target=target.x,
+                        fit_s=fit_s,
+                        n_params=n,
+                        placement=placement,
+                        solver=solver,
+                    )
                 )
     outputs.append(models.save_index(ctx.out, index))
     outputs.append(rollouts.save(ctx.out, out))
@@ -155,7 +169,7 @@ def run(ctx: StageContext) -> list[Path]:
     return outputs
 
 
-def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/dmp/<case>/<method>``: each rollout over ``time``; ``/dmp/<case>/demo``: the demonstration;
     growing a stored skill, ``/dmp/lineage/*``: its versions on timeline ``version`` (network size,
     first-second tracking error, increments) and, on ``increment``, the version each increment is in."""
@@ -177,7 +191,7 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
         log_trace(rec, f"{ROOT}/{r.case}/{r.label}", r.t, r.y, colour(r.label), label=r.label)
 
 
-def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """The baselines' rollouts in 3-D, coloured by method (from above for planar skills)."""
     found = rollouts.load(stage_dir) if (stage_dir / rollouts.ROLLOUTS).exists() else []
     view = spatial3d_per_group(ROOT, "dmp: baseline rollouts (m)", rollouts.targets_by_case(found))

@@ -23,12 +23,11 @@ import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig
 
 import idmp
 from pipeline.contracts import blends, models, rollouts
@@ -36,7 +35,7 @@ from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.blends import Blend
 from pipeline.contracts.plan import Kind, Task
 from pipeline.contracts.rollouts import Method, Rollout, method_label, placement_suffix
-from pipeline.contracts.stage import StageContext
+from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.processing.models import make, rollout_to
 from pipeline.processing.preprocess import AlignedDemo
 from pipeline.runtime import artifacts
@@ -54,6 +53,9 @@ from pipeline.viz.recording import (
     spatial3d_per_group,
 )
 
+if TYPE_CHECKING:  # annotations only: the schema is not the stage's code (its cache key)
+    from pipeline.config import IDMPConfig
+
 log = logging.getLogger(__name__)
 
 ROOT = "/idmp"
@@ -63,13 +65,12 @@ ERRORS = "errors.csv"
 ALPHAS = tuple(float(a) for a in np.linspace(0.0, 1.0, 11))
 
 
-def _new_skill(base: Any, cfg: DictConfig) -> idmp.IDMP:
-    c = cfg.idmp
+def _new_skill(base: Any, c: IDMPConfig) -> idmp.IDMP:
     return idmp.IDMP(
         base,
-        max_increments=int(c.max_increments),
+        max_increments=c.max_increments,
         tol=c.tol,
-        zeta=c.zeta.value,
+        zeta=c.zeta,
         feature_scale=c.feature_scale,
         seed=c.seed,
     )
@@ -101,15 +102,15 @@ def _grown(
     t, x = demo.t, demo.x
     history = np.stack([rollout_to(skill.at(m, style=style), t, x) for m in range(skill.n_increments_ + 1)])
     return Rollout(
-        case,
-        Method.idmp,
-        label,
-        t,
-        history[-1],
-        x,
-        fit_s,
-        2 * n + skill.n_increments_,
-        placement,
+        case=case,
+        method=Method.idmp,
+        label=label,
+        t=t,
+        y=history[-1],
+        target=x,
+        fit_s=fit_s,
+        n_params=2 * n + skill.n_increments_,
+        placement=placement,
         style=style,
         increments=skill.n_increments_,
         errors=np.asarray(skill.errors_, dtype=float),
@@ -131,9 +132,9 @@ def _grow_styles(
             skill.add_style(case, d.t, d.x, d.xd, d.xdd)
         fit_s = time.perf_counter() - start
     else:
-        skill = _new_skill(base, ctx.cfg)
+        skill = _new_skill(base, ctx.cfg.idmp)
         by_style = [{c: getattr(d, field) for c, d in targets.items()} for field in ("t", "x", "xd", "xdd")]
-        fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit_styles, *by_style)
+        fit_s = _grow(skill, ctx.cfg.idmp.max_increments, ctx.progress, skill.fit_styles, *by_style)
     file = models.styles_file(task0.base_name)
     outputs = [artifacts.write_with(ctx.out / file, skill.save)]
     out = []
@@ -180,8 +181,8 @@ def _grow_task(
         elif isinstance(base, idmp.IDMP):  # a stored skill already grown: it keeps growing
             skill = copy.deepcopy(base)
         else:
-            skill = _new_skill(base, ctx.cfg)
-        fit_s = _grow(skill, int(ctx.cfg.idmp.max_increments), ctx.progress, skill.fit, t, x, xd, xdd)
+            skill = _new_skill(base, ctx.cfg.idmp)
+        fit_s = _grow(skill, ctx.cfg.idmp.max_increments, ctx.progress, skill.fit, t, x, xd, xdd)
         file = models.skill_file(task.case, placement, first=placement == placements[0])
         outputs.append(artifacts.write_with(ctx.out / file, skill.save))
         n = skill.dmp.n_kernels
@@ -194,7 +195,19 @@ def _grow_task(
             y = rollout_to(equal, t, x)
             fit_s = time.perf_counter() - start
             label = labels[Method.dmp_equal_params]
-            out.append(Rollout(task.case, Method.dmp_equal_params, label, t, y, x, fit_s, n_equal, placement))
+            out.append(
+                Rollout(
+                    case=task.case,
+                    method=Method.dmp_equal_params,
+                    label=label,
+                    t=t,
+                    y=y,
+                    target=x,
+                    fit_s=fit_s,
+                    n_params=n_equal,
+                    placement=placement,
+                )
+            )
     return out, outputs, skills
 
 
@@ -205,7 +218,7 @@ def _grow_each(
     skills of the one before."""
     placements = plan.placements_or(ctx.cfg.dmp.placement.value)
     tasks = [(ctx, plan, task, aligned[task.target], placements) for task in plan.tasks]
-    if plan.kind is Kind.transfer and bool(ctx.cfg.exp.chain):
+    if ctx.cfg.exp.chain and plan.kind is Kind.transfer:  # exp.chain concerns transfer alone
         results, chained = [], {}
         for task in progress(tasks, desc="grow_idmp", unit="case", enabled=ctx.progress):
             results.append(_grow_task(*task, chained))
@@ -259,7 +272,7 @@ def _interpolations(skill: idmp.IDMP, targets: dict[str, AlignedDemo]) -> list[B
         t = targets[a].t
         for alpha in ALPHAS:
             y = np.asarray(skill.interpolate(a, b, alpha).rollout(t, tau=float(t[-1] - t[0])))
-            out.append(Blend(a, b, alpha, y))
+            out.append(Blend(a=a, b=b, alpha=alpha, y=y))
     return out
 
 
@@ -281,7 +294,7 @@ ERROR_ROOT = f"{ROOT}/errors"
 LOG10_ERROR_ROOT = f"{ROOT}/errors_log10"
 
 
-def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/idmp/<case>/rollout`` at every increment (timeline ``increment``), ``/idmp/errors/<case>/error``
     per increment and its log10 ``/idmp/errors_log10/<case>/error``, ``/idmp/<case>/target``;
     ``/idmp/<case>/dmp_equal_params`` for experiment 1; ``/idmp/interpolate/<a>_<b>/<alpha>`` style
@@ -314,7 +327,7 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
         log_path(rec, f"{ROOT}/interpolate/{b.a}_{b.b}/{b.alpha:.2f}", b.y)
 
 
-def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """The rollouts (3-D, from above for planar skills) and the stop criterion per increment; both are
     on ``increment`` and on ``time`` (increment m at m seconds), so the tab shows them on either."""
     found = rollouts.load(stage_dir, with_history=False) if (stage_dir / rollouts.ROLLOUTS).exists() else []

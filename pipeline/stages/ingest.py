@@ -11,12 +11,13 @@ from __future__ import annotations
 import dataclasses
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig
 
 from pipeline.contracts import demos as demos_contract
-from pipeline.contracts.stage import StageContext
+from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.logs.sources import Recording, expand
 from pipeline.processing import segment
 from pipeline.processing.data_section import read_recording
@@ -24,12 +25,15 @@ from pipeline.runtime.errors import DataError
 from pipeline.runtime.progress import progress
 from pipeline.viz.recording import grouped, log_pen_frames, log_task_frames, log_trace, spatial3d_per_group
 
+if TYPE_CHECKING:  # annotations only: the schema is not the stage's code (its cache key)
+    from pipeline.config import DataConfig
+
 log = logging.getLogger(__name__)
 
 ROOT = "/ingest"
 
 
-def _inputs(data: DictConfig) -> list[Recording]:
+def _inputs(data: DataConfig) -> list[Recording]:
     recordings = expand(data.files)
     if data.cases is None:
         return recordings
@@ -68,7 +72,7 @@ def run(ctx: StageContext) -> list[Path]:
     return [demos_contract.save(ctx.out, kept_demos)]
 
 
-def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/ingest/<source>/<index>``: the raw pen-tip position over timeline ``time``, and the pen's frame
     along it (``.../pen``) where the log has an orientation."""
     demos = demos_contract.load(stage_dir)
@@ -80,7 +84,7 @@ def record(rec, stage_dir: Path, cfg: DictConfig) -> None:
             log_pen_frames(rec, f"{entity}/pen", demo.position, demo.orientation)
 
 
-def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """The raw demonstrations in 3-D (from above when they lie in the z = 0 plane), one sub-tab per
     source when there are several."""
     demos = demos_contract.load(stage_dir) if (stage_dir / demos_contract.DEMOS).exists() else []

@@ -12,10 +12,9 @@ from pathlib import Path
 
 import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig
 
 from pipeline.contracts.report import figures
-from pipeline.contracts.stage import StageContext
+from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.report.build import build
 
 ROOT = "/report"
@@ -26,7 +25,7 @@ def run(ctx: StageContext) -> list[Path]:
     return build(ctx.cfg, ctx.inputs, ctx.out, ctx.out.parent)
 
 
-def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/report/<figure>``: every PNG as an encoded image (the file's bytes: small), static.
 
     report.md itself stays out of the recording: it names the command line and the git state, which
@@ -36,7 +35,7 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
         rec.log(f"{ROOT}/{png.stem}", rr.EncodedImage(path=png), static=True)
 
 
-def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """The report's tab: one sub-tab per figure this run made (an experiment draws only its own), so
     each is seen whole at the viewer's size rather than as a thumbnail in a grid."""
     return rrb.Tabs(

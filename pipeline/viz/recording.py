@@ -363,14 +363,11 @@ def write_recording(
     recording_id: str,
     parts: Sequence[Part],
     name: str | None = None,
-    then: Callable[[], Sequence[Part]] | None = None,
 ) -> Path:
     """Rebuild ``run_dir/recording.rrd`` from the parts of the complete stages, one tab each.
 
     ``name`` is the recording's name in the viewer's list (the experiment and variant), so that
-    recordings opened together are told apart by what they ran, not by their start time.  ``then``,
-    called once ``parts`` are logged, gives the parts of stages that were still running meanwhile
-    (:func:`pipeline.app.execute` runs the last stage so); the blueprint has every part's tab.
+    recordings opened together are told apart by what they ran, not by their start time.
     """
     started = time.perf_counter()
     rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
@@ -382,15 +379,9 @@ def write_recording(
             rec.send_recording_name(name)
         for part in parts:
             part.record(rec)
-        waited = time.perf_counter()
-        late = list(then()) if then is not None else []
-        waited = time.perf_counter() - waited
-        for part in late:
-            part.record(rec)
-        every = [*parts, *late]
         # Every tab's content is on `time` (increment-based content is logged there too): open on it.
         blueprint = rrb.Blueprint(
-            rrb.Tabs(*[p.view for p in every]),
+            rrb.Tabs(*[p.view for p in parts]),
             rrb.TimePanel(timeline=OPENING_TIMELINE),
             collapse_panels=False,
         )
@@ -400,9 +391,9 @@ def write_recording(
     log.info(
         "recording: %s (%s): %.1f MB in %.2f s",
         target,
-        ", ".join(p.root for p in every) or "empty",
+        ", ".join(p.root for p in parts) or "empty",
         target.stat().st_size / 1e6,
-        time.perf_counter() - started - waited,
+        time.perf_counter() - started,
     )
     return target
 

@@ -63,22 +63,18 @@ def test_the_cycle_finder_finds_a_cycle() -> None:
 
 
 def test_no_stage_imports_another() -> None:
-    graph = grimp.build_graph(*PACKAGES)
-    stages = {m for m in graph.modules if m.startswith("pipeline.stages.")}
-    assert len(stages) == 7
-    for stage in stages:
-        assert not (graph.find_modules_directly_imported_by(stage) & stages), stage
-
-
-def test_the_stages_that_use_the_workers_say_so() -> None:
-    """registry.Stage.uses_workers is what decides whether a stage may itself run in a worker: it must
-    be true exactly for the stages whose module imports the worker map."""
+    """No module of a stage (its module, or its package and the helpers inside it) imports another's."""
     from pipeline import registry
 
     graph = grimp.build_graph(*PACKAGES)
-    for stage in registry.STAGES:
-        imports = graph.find_modules_directly_imported_by(stage.module.__name__)
-        assert stage.uses_workers == ("pipeline.runtime.parallel" in imports), stage.name
+    modules = {
+        s.name: {s.module.__name__} | graph.find_descendants(s.module.__name__) for s in registry.STAGES
+    }
+    assert len(modules) == 7 and "pipeline.stages.simulate.views" in modules["simulate"]
+    for name, own in modules.items():
+        others = set().union(*(m for other, m in modules.items() if other != name))
+        for module in own:
+            assert not (graph.find_modules_directly_imported_by(module) & others), module
 
 
 def _local_project_imports(path: Path, root: Path = REPO) -> list[tuple[str, str]]:

@@ -28,14 +28,13 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig
 
 from idmp import metrics as M
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts import rollouts, runs, scores
 from pipeline.contracts.rollouts import Method, Rollout
 from pipeline.contracts.scores import CHARTED, Score
-from pipeline.contracts.stage import StageContext
+from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.runtime import artifacts
 from pipeline.runtime.parallel import MIN_TASKS_PER_WORKER, map_ordered
 from pipeline.sim.scoring import run_metrics
@@ -93,13 +92,19 @@ def rollout_rows(experiment: str, r: Rollout) -> list[Score]:
     if r.grown:
         values["increments"] = float(r.increments)
         values["final_e_m"] = float(r.errors[-1])
-    return [Score(experiment, r.case, r.label, k, v) for k, v in values.items()]
+    return [
+        Score(experiment=experiment, case=r.case, method=r.label, metric=k, value=v)
+        for k, v in values.items()
+    ]
 
 
 def run_rows(stage_dir: Path, experiment: str, window: float, entry: runs.RunEntry) -> list[Score]:
     """The rows of one simulated run."""
     values = run_metrics(runs.load_run(stage_dir / entry.file), window=window)
-    return [Score(experiment, entry.case, entry.controller, k, v) for k, v in values.items()]
+    return [
+        Score(experiment=experiment, case=entry.case, method=entry.controller, metric=k, value=v)
+        for k, v in values.items()
+    ]
 
 
 def _rows_of(experiment: str, records: list[Rollout]) -> list[Score]:
@@ -129,7 +134,7 @@ def run(ctx: StageContext) -> list[Path]:
     records.sort(key=lambda r: (case_order[r.case], _method_rank(r.label), r.label))
     # Batches of rollouts (DTW is the cost) and one task per simulated run, in order, on every worker.
     batches = [(experiment, b) for b in _batches(records, MIN_TASKS_PER_WORKER * ctx.jobs)]
-    sim_dir, window = ctx.input("simulate"), float(ctx.cfg.sim.first_window)
+    sim_dir, window = ctx.input("simulate"), ctx.cfg.sim.first_window
     entries = [(sim_dir, experiment, window, e) for e in runs.load_summary(sim_dir)[1]]
     bar = {"jobs": ctx.jobs, "enabled": ctx.progress}
     rows = [row for b in map_ordered(_rows_of, batches, desc="score", unit="batch", **bar) for row in b]
@@ -155,7 +160,7 @@ def _table(cases: list[str], methods: list[str], cell: dict[tuple[str, str], str
     return "\n".join(lines)
 
 
-def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """All static, so they show on every timeline:
 
     ``/score/table`` the whole table as Markdown (case, metric, one column per method);
@@ -188,7 +193,7 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
     rec.log(f"{ROOT}/table", rr.TextDocument("\n".join(lines), media_type="text/markdown"), static=True)
 
 
-def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """The tables beside the bar charts, one charted metric per sub-tab (one unit each, named in the
     metric), so that each chart has the height its legend of case / method names needs."""
     rows = scores.read(stage_dir / scores.SCORES) if (stage_dir / scores.SCORES).exists() else []

@@ -48,12 +48,21 @@ def mse_ratios(
     out = []
     for r in grown:
         mse_grown = mse(r.y, r.target)
+        ratio = 100.0 * mse_grown / mse(base_demo, r.target)
         out.append(
-            Score(experiment, r.case, r.label, "mse_ratio_pct", 100.0 * mse_grown / mse(base_demo, r.target))
+            Score(experiment=experiment, case=r.case, method=r.label, metric="mse_ratio_pct", value=ratio)
         )
         if r.case in start:
             ratio = 100.0 * mse_grown / mse(start[r.case].y, r.target)
-            out.append(Score(experiment, r.case, r.label, "mse_ratio_base_pct", ratio))
+            out.append(
+                Score(
+                    experiment=experiment,
+                    case=r.case,
+                    method=r.label,
+                    metric="mse_ratio_base_pct",
+                    value=ratio,
+                )
+            )
     return out
 
 
@@ -81,7 +90,13 @@ def interpolation_checks(experiment: str, blend_list: Sequence[Blend]) -> list[S
             continue  # the check needs both end styles and at least two steps
         ratio = interp_step_ratio([r.y for r in rs])
         out.append(
-            Score(experiment, blends.pair_case(a, b), Method.idmp.value, "max_interp_step_ratio", ratio)
+            Score(
+                experiment=experiment,
+                case=blends.pair_case(a, b),
+                method=Method.idmp.value,
+                metric="max_interp_step_ratio",
+                value=ratio,
+            )
         )
     return out
 
@@ -117,13 +132,19 @@ def plan_checks(
             "plan_collisions": float(c < 0.0),
             "plan_goal_error_m": float(np.linalg.norm(plan[-1] - g)),
         }
-        out += [Score(experiment, target_case(case, k), method, m, v) for m, v in values.items()]
+        out += [
+            Score(experiment=experiment, case=target_case(case, k), method=method, metric=m, value=v)
+            for m, v in values.items()
+        ]
         worst = {
             "plan_min_clearance_m": min(worst["plan_min_clearance_m"], c),
             "plan_collisions": worst["plan_collisions"] + values["plan_collisions"],
             "plan_goal_error_m": max(worst["plan_goal_error_m"], values["plan_goal_error_m"]),
         }
-    out += [Score(experiment, case, method, m, float(v)) for m, v in worst.items()]
+    out += [
+        Score(experiment=experiment, case=case, method=method, metric=m, value=float(v))
+        for m, v in worst.items()
+    ]
     return out
 
 

@@ -34,15 +34,15 @@ from typing import Any
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig, OmegaConf
 
 from idmp.control import ControllerKind, Envelope, IncrementalRBF
 from idmp.control import make_controller as make_library_controller
+from pipeline.config import ControllerConfig, Goals, SceneKind, SimConfig
 from pipeline.contracts import models, rollouts, runs
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.rollouts import Method
 from pipeline.contracts.runs import Controller, RunEntry, library_kind, target_case
-from pipeline.contracts.stage import StageContext
+from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.geometry.obstacle import OBSTACLE
 from pipeline.processing.models import generalise, rollout_to
 from pipeline.runtime import artifacts
@@ -114,8 +114,8 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
     aligned = plan_contract.load_aligned(ctx.input("align"))
     plan = plan_contract.load_plan(ctx.input("align"))
     tasks = plan.tasks
-    obstacle = sim.scene.value == "obstacle"
-    by_targets = sim.goals.value == "obstacle_targets"
+    obstacle = sim.scene is SceneKind.obstacle
+    by_targets = sim.goals is Goals.obstacle_targets
 
     def height(case: str, n_blocks: int | None) -> int | None:
         if not obstacle:
@@ -162,24 +162,25 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
         else:
             y = _as3d(r.y)
             out.append(Trajectory(task.case, task.case, r.t, y, y[-1].copy(), h))
-    if sim.anchor == Anchor.goal:  # each skill's task frame moved to its goal (recordings in a device frame)
+    if sim.anchor is Anchor.goal:  # each skill's task frame moved to its goal (recordings in a device frame)
         out = [dataclasses.replace(tr, x=tr.x - tr.goal, goal=np.zeros(3)) for tr in out]
-    return select_cases(out, None if sim.cases is None else list(sim.cases))
+    return select_cases(out, sim.cases)
 
 
-def make_scene(traj: Trajectory, sim: DictConfig) -> WritingPlane | ObstacleScene:
-    contact = {k: v for k, v in OmegaConf.to_container(sim.contact, resolve=True).items() if v is not None}
+def make_scene(traj: Trajectory, sim: SimConfig) -> WritingPlane | ObstacleScene:
+    # press_depth null: the scene's own default
+    contact = {k: v for k, v in dataclasses.asdict(sim.contact).items() if v is not None}
     if traj.n_blocks is None:
         return WritingPlane(**contact)
     return ObstacleScene(n_blocks=traj.n_blocks, **contact)
 
 
-def make_placement(sim: DictConfig) -> Placement:
+def make_placement(sim: SimConfig) -> Placement:
     p = sim.placement
-    return Placement(tuple(float(v) for v in p.translation), float(p.yaw), float(p.scale))
+    return Placement(tuple(p.translation), p.yaw, p.scale)
 
 
-def check_reachable(trajs: list[Trajectory], sim: DictConfig) -> None:
+def check_reachable(trajs: list[Trajectory], sim: SimConfig) -> None:
     """Every planned point in reach, or an error naming case, sample, time and point -- before any
     simulation."""
     geom, placement = ArmGeometry.from_urdf(), make_placement(sim)
@@ -198,18 +199,17 @@ def check_reachable(trajs: list[Trajectory], sim: DictConfig) -> None:
             ) from None
 
 
-def make_controller(method: Controller, cfg: DictConfig, network: Any = None) -> Any:
+def make_controller(method: Controller, controller: ControllerConfig, network: Any = None) -> Any:
     """A controller of :mod:`idmp.control` from ``conf/controller``; ``network`` for the NN methods."""
-    c = OmegaConf.to_container(cfg.controller, resolve=True)
     kind = library_kind(method)
     if kind in (ControllerKind.adaptive_nn, ControllerKind.incremental_nn):  # gains of controller.nn
-        gains = dict(c["nn"])
-        n_lattice = gains.pop("n_lattice")
-        extra = {"n_lattice": n_lattice} if kind.value == "adaptive_nn" else {}
-        return make_library_controller(
-            kind.value, envelope=c["envelope"], gains=gains, network=network, **extra
-        )
-    return make_library_controller(kind.value, **c[kind.value])
+        gains = dataclasses.asdict(controller.nn)
+        n_lattice = gains.pop("n_lattice")  # the fixed lattice's size, not a gain
+        extra = {"n_lattice": n_lattice} if kind is ControllerKind.adaptive_nn else {}
+        envelope = dataclasses.asdict(controller.envelope)
+        return make_library_controller(kind, envelope=envelope, gains=gains, network=network, **extra)
+    # pd and computed_torque: the gains section named after the law
+    return make_library_controller(kind, **dataclasses.asdict(getattr(controller, kind.value)))
 
 
 def _arrays(res: Any, goal: np.ndarray, gain: float, every: int) -> dict[str, np.ndarray]:
@@ -242,19 +242,19 @@ def _execute_one(
         return execute(
             traj.t,
             traj.x,
-            scene,
-            make_controller(method, ctx.cfg, network),
+            scene=scene,
+            controller=make_controller(method, ctx.cfg.controller, network),
             placement=make_placement(sim),
-            dt=float(sim.dt),
+            dt=sim.dt,
             progress=ctx.progress and ctx.jobs == 1,
             model=model,
-            envelope=Envelope(**OmegaConf.to_container(ctx.cfg.controller.envelope, resolve=True)),
-            q0_offset=np.asarray(sim.q0_offset, dtype=float),
-            tau_max=float(sim.tau_max),
-            stop_on_violation=bool(sim.stop_on_violation),
-            max_error=float(sim.max_error),
-            check_every=int(sim.check_every),
-            solver_iterations=int(sim.solver_iterations),
+            envelope=Envelope(**dataclasses.asdict(ctx.cfg.controller.envelope)),
+            q0_offset=np.asarray(sim.q0_offset),
+            tau_max=sim.tau_max,
+            stop_on_violation=sim.stop_on_violation,
+            max_error=sim.max_error,
+            check_every=sim.check_every,
+            solver_iterations=sim.solver_iterations,
             commanded=commanded,
         )
     except UnreachableError as err:  # the resampled plan left the workspace between samples
@@ -276,9 +276,7 @@ def _nominal(model_error: float, model_seed: int) -> PlanTermsCache:
 def _commanded(ctx: StageContext, traj: Trajectory) -> CommandedPlan:
     """The trajectory's plan as every run of it commands it (the same in each scene built for it)."""
     sim = ctx.cfg.sim
-    return commanded_plan(
-        traj.t, traj.x, make_scene(traj, sim), make_placement(sim), float(sim.dt), _geometry()
-    )
+    return commanded_plan(traj.t, traj.x, make_scene(traj, sim), make_placement(sim), sim.dt, _geometry())
 
 
 def plan_terms(ctx: StageContext, traj: Trajectory) -> tuple[bytes, Terms]:
@@ -286,7 +284,7 @@ def plan_terms(ctx: StageContext, traj: Trajectory) -> tuple[bytes, Terms]:
     ``prepare`` asks the model for), computed once for every process that executes it."""
     sim = ctx.cfg.sim
     cp = _commanded(ctx, traj)
-    return plan_key(cp.q, cp.qd), _nominal(float(sim.model_error), int(sim.model_seed)).terms(cp.q, cp.qd)
+    return plan_key(cp.q, cp.qd), _nominal(sim.model_error, sim.model_seed).terms(cp.q, cp.qd)
 
 
 def run_group(
@@ -302,7 +300,7 @@ def run_group(
     learned (``incremental_nn``, skill to skill), the first from ``initial`` (a stored skill's network,
     as :meth:`idmp.control.IncrementalRBF.state` gave it) if given."""
     sim = ctx.cfg.sim
-    model = _nominal(float(sim.model_error), int(sim.model_seed))
+    model = _nominal(sim.model_error, sim.model_seed)
     for key, known in terms:
         model.add(key, known)
     done: list[Done] = []
@@ -327,21 +325,21 @@ def run_group(
             runs.save_run(ctx.out / name, arrays, flags)
             network = res.network
             entry = RunEntry(
-                traj.case,
-                traj.skill,
-                method.value,
-                name,
-                "plane" if traj.n_blocks is None else "obstacle",
-                traj.n_blocks,
-                traj.target_index,
-                traj.goal.tolist(),
-                int(len(res.t)),
-                res.completed,
-                res.diverged,
-                res.violated,
-                int(res.collisions),
-                network.n_centres if network is not None else 0,
-                previous if carry and carried is not None else None,
+                case=traj.case,
+                skill=traj.skill,
+                controller=method,
+                file=name,
+                scene="plane" if traj.n_blocks is None else "obstacle",
+                n_blocks=traj.n_blocks,
+                target_index=traj.target_index,
+                goal=traj.goal.tolist(),
+                samples=int(len(res.t)),
+                completed=res.completed,
+                diverged=res.diverged,
+                violated=res.violated,
+                collisions=int(res.collisions),
+                centres=network.n_centres if network is not None else 0,
+                reused_from=previous if carry and carried is not None else None,
             )
             message = (
                 f"{traj.case} {method.value}: {len(res.t)} steps, RMSE "
@@ -360,9 +358,9 @@ def run_group(
 
 def run(ctx: StageContext) -> list[Path]:
     sim = ctx.cfg.sim
-    methods = [Controller(m) for m in ctx.cfg.controller.methods]
+    methods = ctx.cfg.controller.methods
     for m in methods:
-        make_controller(m, ctx.cfg)  # inconsistent gains fail before any work
+        make_controller(m, ctx.cfg.controller)  # inconsistent gains fail before any work
     trajs, warnings = trajectories(ctx) if sim.enabled else ([], [])
     for warning in warnings:
         log.warning("simulate: %s", warning)
@@ -421,11 +419,11 @@ def run(ctx: StageContext) -> list[Path]:
     return outputs
 
 
-def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/sim/<case>/...``: every executed run (:func:`pipeline.stages.simulate.views.record`)."""
-    sim_views.record(rec, stage_dir, cfg, ROOT)
+    sim_views.record(rec, stage_dir, cfg.sim, ROOT)
 
 
-def views(stage_dir: Path, cfg: DictConfig) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """One sub-tab per executed trajectory (:func:`pipeline.stages.simulate.views.views`)."""
-    return sim_views.views(stage_dir, cfg, ROOT)
+    return sim_views.views(stage_dir, cfg.sim, ROOT)

@@ -8,11 +8,11 @@ that the stage module stays about running the simulations.  ``stage_root`` is th
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
-from omegaconf import DictConfig
 
 from pipeline.contracts import runs
 from pipeline.geometry.obstacle import OBSTACLE
@@ -27,6 +27,9 @@ from pipeline.viz.recording import (
     shade,
     top_down,
 )
+
+if TYPE_CHECKING:  # annotations only: the schema is not the stage's code (its cache key)
+    from pipeline.config import SimConfig
 
 __all__ = ["ENVELOPE_RGB", "SERIES_UNITS", "record_every", "joint_entity", "log_obstacle", "record", "views"]
 
@@ -43,9 +46,9 @@ SERIES_UNITS = {
 ENVELOPE_RGB = (120, 120, 120)
 
 
-def record_every(sim: DictConfig) -> int:
+def record_every(sim: SimConfig) -> int:
     """The recording draws every this-many-th step of a run: ``1 / (dt record_hz)``."""
-    return max(1, int(round(1.0 / (float(sim.dt) * float(sim.record_hz)))))
+    return max(1, int(round(1.0 / (sim.dt * sim.record_hz))))
 
 
 def joint_entity(j: int) -> str:
@@ -119,7 +122,7 @@ def _log_networks(rec: rr.RecordingStream, entries: list[runs.RunEntry], stage_r
         log_series(rec, entity, "skill", np.arange(len(sizes)), np.asarray(sizes, float), also_time=True)
 
 
-def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig, stage_root: str) -> None:
+def record(rec: rr.RecordingStream, stage_dir: Path, sim: SimConfig, stage_root: str) -> None:
     """``<stage_root>/network/<controller>``: the network's size after each run (:func:`_log_networks`);
     per executed trajectory ``<stage_root>/<case>/``: ``plan`` and ``executed/<controller>`` (3-D strips),
     ``obstacle`` (boxes) or ``writing_plane`` (a flat box under the plan), ``task_frame`` (its axes), and
@@ -131,7 +134,7 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: DictConfig, stage_root
     sample (the full-rate data stays in the run's arrays; a run stopped early ends in NaN).  One entity
     per quantity rather than per controller: each entity and each row costs the file ~1.4 kB and
     ~40 bytes, which for accuracy's 310 runs is the difference between ~8 and ~23 MB."""
-    every = record_every(cfg.sim)
+    every = record_every(sim)
     entries = runs.load_summary(stage_dir)[1]
     _log_networks(rec, entries, stage_root)
     for case in dict.fromkeys(e.case for e in entries):
@@ -182,7 +185,7 @@ def _seconds(start: float, end: float) -> rrb.TimeRange:
     )
 
 
-def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | rrb.View:
+def views(stage_dir: Path, sim: SimConfig, stage_root: str) -> rrb.Container | rrb.View:
     """One sub-tab per executed trajectory (one case at a time): the 3-D plan, executions and obstacle
     (seen from above on the writing plane) beside one time-series view per quantity, named with its unit
     and spanning the run: the joints' errors in one set of tabs, tracking error, torques and contact
@@ -190,7 +193,7 @@ def views(stage_dir: Path, cfg: DictConfig, stage_root: str) -> rrb.Container | 
     entries = runs.load_summary(stage_dir)[1]
     cases = list(dict.fromkeys(e.case for e in entries))
     with_samples = [e for e in entries if e.samples]
-    every = record_every(cfg.sim)
+    every = record_every(sim)
     n_joints = runs.load_view(stage_dir / with_samples[0].file, every)["e"].shape[1] if with_samples else 0
     obstacle = {e.case for e in entries if e.n_blocks}
     tabs = []

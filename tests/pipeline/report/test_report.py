@@ -18,10 +18,11 @@ from pipeline.contracts.obstacle import obstacle_skills
 from pipeline.contracts.plan import AlignedDemo, Kind, Plan, Task
 from pipeline.contracts.report import REPORT, figures
 from pipeline.contracts.rollouts import Method, Rollout, method_label
-from pipeline.contracts.runs import RunEntry
+from pipeline.contracts.runs import Controller, RunEntry
 from pipeline.contracts.scores import Score
 from pipeline.contracts.stage import StageContext
 from pipeline.figures import growth
+from pipeline.registry import BY_NAME
 from pipeline.report import accuracy, build, obstacle, simulation, styles
 from pipeline.report.markdown import fmt, md_table, relocate, yes_no
 from pipeline.report.provenance import command_line, git_commit, overrides_of
@@ -155,16 +156,16 @@ def _rollout(
     y = _path(1.0) if y is None else y
     grown = errors is not None
     return Rollout(
-        case,
-        method,
-        label,
-        T,
-        y,
-        _path(),
-        0.1,
-        10,
-        placement,
-        solver,
+        case=case,
+        method=method,
+        label=label,
+        t=T,
+        y=y,
+        target=_path(),
+        fit_s=0.1,
+        n_params=10,
+        placement=placement,
+        solver=solver,
         increments=len(errors) - 1 if grown else None,
         errors=errors,
         history=np.stack([_path(1.0), (_path(1.0) + y) / 2, y]) if grown else None,
@@ -175,26 +176,26 @@ def _entry(
     case: str, skill: str, controller: str, n_blocks: int | None = None, k: int | None = None
 ) -> RunEntry:
     return RunEntry(
-        case,
-        skill,
-        controller,
-        f"{case}__{controller}.npz",
-        "obstacle" if n_blocks else "plane",
-        n_blocks,
-        k,
-        [0.12, 0.0, 0.0],
-        100,
-        True,
-        False,
-        False,
-        0,
-        0,
-        None,
+        case=case,
+        skill=skill,
+        controller=Controller(controller),
+        file=runs.run_file(case, controller),
+        scene="obstacle" if n_blocks else "plane",
+        n_blocks=n_blocks,
+        target_index=k,
+        goal=[0.12, 0.0, 0.0],
+        samples=100,
+        completed=True,
+        diverged=False,
+        violated=False,
+        collisions=0,
+        centres=0,
+        reused_from=None,
     )
 
 
 def _score(case: str, method: str, metric: str, value: float) -> Score:
-    return Score("exp", case, method, metric, value)
+    return Score(experiment="exp", case=case, method=method, metric=metric, value=value)
 
 
 def test_markdown_helpers() -> None:
@@ -232,11 +233,21 @@ def test_command_line_shows_the_overrides_once(tmp_path: Path) -> None:
 def _accuracy_records() -> tuple[Plan, list[Rollout], list[Score]]:
     """Three sources at two kernel counts, two placements; case names that say nothing about either."""
     tasks = [
-        Task(f"{src}-{i}", src, [f"{src}/0"], f"{src}/0", f"{src}-{i}", src, n_kernels=n)
+        Task(
+            case=f"{src}-{i}",
+            source=src,
+            base=[f"{src}/0"],
+            target=f"{src}/0",
+            base_name=f"{src}-{i}",
+            base_source=src,
+            n_kernels=n,
+        )
         for src in ("Angle", "A", "Sshape")
         for i, n in enumerate((5, 10))
     ]
-    plan = Plan(Kind.self, tasks, ["time", "random"], ["local", "global"])
+    plan = Plan(
+        kind=Kind.self, tasks=tasks, placements=["time", "random"], dmp_plus_solvers=["local", "global"]
+    )
     methods = [
         (Method.dmp, "local"),
         (Method.dmp_plus, "local"),
@@ -287,10 +298,16 @@ def test_accuracy_section_per_kernel_count_and_placement(tmp_path: Path) -> None
 
 
 def _styles_records() -> tuple[Plan, list[Rollout], list[Blend], list[Score]]:
-    plan = Plan(Kind.styles, [Task(s, s, ["a/0"], f"{s}/0", "a", "a") for s in ("w", "z")])
+    tasks = [
+        Task(case=s, source=s, base=["a/0"], target=f"{s}/0", base_name="a", base_source="a")
+        for s in ("w", "z")
+    ]
+    plan = Plan(kind=Kind.styles, tasks=tasks)
     errors = np.array([2.0, 0.2, 0.1])
     grown = [_rollout(s, Method.idmp, y=_path(k), errors=errors) for k, s in ((2.0, "w"), (3.0, "z"))]
-    blend_list = [Blend("w", "z", a, (1 - a) * _path(2.0) + a * _path(3.0)) for a in (0.0, 0.5, 1.0)]
+    blend_list = [
+        Blend(a="w", b="z", alpha=a, y=(1 - a) * _path(2.0) + a * _path(3.0)) for a in (0.0, 0.5, 1.0)
+    ]
     rows = [
         _score("w", "idmp", "mse_mm2", 0.02),
         _score("z", "idmp", "mse_mm2", 0.5),
@@ -336,10 +353,19 @@ class _Hop:
 
 def test_obstacle_section_reads_the_plan_checks_from_the_scores(tmp_path: Path) -> None:
     tasks = [
-        Task(c, c, ["low/0"], f"{c}/0", "low", "low", n_blocks=h, base_n_blocks=1)
+        Task(
+            case=c,
+            source=c,
+            base=["low/0"],
+            target=f"{c}/0",
+            base_name="low",
+            base_source="low",
+            n_blocks=h,
+            base_n_blocks=1,
+        )
         for c, h in (("tall", 2), ("taller", 3))
     ]
-    plan = Plan(Kind.transfer, tasks)
+    plan = Plan(kind=Kind.transfer, tasks=tasks)
     hop = _Hop().rollout(T)
     aligned = {"low/0": AlignedDemo("low", 0, T, hop, np.zeros_like(hop), np.zeros_like(hop))}
     errors = np.array([1.0, 0.1, 0.05])
@@ -448,7 +474,8 @@ def test_build_writes_the_report_from_the_stage_artifacts(tmp_path: Path) -> Non
     cfg = OmegaConf.create({"exp": {"name": "quick"}, "dmp": {"n_kernels": 20}})
     inputs = {k: v for k, v in dirs.items() if k != "report"}
 
-    outputs = report_stage.run(StageContext("report", cfg, dirs["report"], inputs, progress=False))
+    context = StageContext("report", BY_NAME["report"].config(cfg), dirs["report"], inputs, progress=False)
+    outputs = report_stage.run(context)
     assert outputs[-1] == dirs["report"] / REPORT and all(p.exists() for p in outputs)
     text = outputs[-1].read_text()
     assert "# Report: experiment `quick` (self)" in text
@@ -468,12 +495,12 @@ def test_report_stage_records_and_shows_only_the_figures_made(tmp_path: Path) ->
 
     growth.figure({"A": np.array([1.0, 0.5, 0.2])}, tmp_path / "growth.png")
     growth.figure({"B": np.array([1.0, 0.1])}, tmp_path / "fig6_styles.png")
-    view = report_stage.views(tmp_path, OmegaConf.create({}))
+    view = report_stage.views(tmp_path, BY_NAME["report"].config(OmegaConf.create({})))
     assert view.name == "report"
     assert [v.origin for v in view.contents] == ["/report/fig6_styles", "/report/growth"]
     rec = rr.RecordingStream("test", recording_id="report")
     rec.save(tmp_path / "r.rrd")
-    report_stage.record(rec, tmp_path, OmegaConf.create({}))
+    report_stage.record(rec, tmp_path, BY_NAME["report"].config(OmegaConf.create({})))
     rec.flush()
     del rec
     chunks = [

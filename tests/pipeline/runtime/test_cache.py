@@ -36,6 +36,10 @@ FAKE = {
         "def run():\n"
         "    from fakepkg.lazy import thing  # inside a function\n"
         "    return thing\n"
+        "\n"
+        "from typing import TYPE_CHECKING\n"
+        "if TYPE_CHECKING:  # for annotations only: never run, so not part of the code\n"
+        "    from fakepkg import unused\n"
     ),
     "helpers.py": "from .sub.deep import VALUE\n",
     "lazy.py": "import fakepkg.sub\nthing = 1\n",
@@ -106,7 +110,7 @@ def test_code_digest_changes_with_the_closure_only(tmp_path: Path) -> None:
 
 def test_the_project_stages_closures_hold_their_imports() -> None:
     files = {p.relative_to(REPO).as_posix() for p in cd.module_files("pipeline.stages.simulate")}
-    assert {"pipeline/stages/simulate.py", "pipeline/sim/phantom.urdf"} <= files  # the arm it simulates
+    assert {"pipeline/stages/simulate/__init__.py", "pipeline/sim/phantom.urdf"} <= files  # and its arm
     assert any(f.startswith("idmp/control/") for f in files)  # the controllers it runs
     assert all(not f.startswith("tests/") and "__pycache__" not in f for f in files)
 

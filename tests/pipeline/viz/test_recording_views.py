@@ -17,6 +17,7 @@ from pipeline.contracts import runs, scores
 from pipeline.datagen.touch_bag import write_touch_bag
 from pipeline.logs.reader import read_log
 from pipeline.processing.segment import segment
+from pipeline.registry import BY_NAME
 from pipeline.stages import ingest
 from pipeline.viz.recording import OPENING_TIMELINE, PEN_AXIS, PEN_FRAMES, decimated
 from tests._rrd_helpers import blueprint as _blueprint
@@ -125,21 +126,21 @@ def _fake_sim_stage(stage_dir: Path, n_blocks: int | None) -> None:
         runs.save_run(stage_dir / file, arrays, {**flags, "completed": 1})
         entries.append(
             runs.RunEntry(
-                "blocks_2_t4",
-                "blocks_2",
-                c,
-                file,
-                "obstacle",
-                n_blocks,
-                4,
-                list(x[-1]),
-                n,
-                True,
-                False,
-                False,
-                0,
-                0,
-                None,
+                case="blocks_2_t4",
+                skill="blocks_2",
+                controller=runs.Controller(c),
+                file=file,
+                scene="obstacle",
+                n_blocks=n_blocks,
+                target_index=4,
+                goal=list(x[-1]),
+                samples=n,
+                completed=True,
+                diverged=False,
+                violated=False,
+                collisions=0,
+                centres=0,
+                reused_from=None,
             )
         )
     runs.save_summary(stage_dir, ["pd", "incremental_nn"], entries)
@@ -151,7 +152,7 @@ def test_obstacle_boxes_and_tracking_error(tmp_path: Path) -> None:
 
     stage_dir = tmp_path / "simulate"
     _fake_sim_stage(stage_dir, n_blocks=2)
-    cfg = OmegaConf.create({"sim": {"dt": 1e-3, "record_hz": 100}})
+    cfg = BY_NAME["simulate"].config(OmegaConf.create({"sim": {"dt": 1e-3, "record_hz": 100}}))
     path = tmp_path / "rec.rrd"
     rec = rr.RecordingStream("test", recording_id="obstacle")
     rec.save(str(path), default_blueprint=rr.blueprint.Blueprint(simulate.views(stage_dir, cfg)))
@@ -182,7 +183,7 @@ def test_plane_runs_are_seen_from_above(tmp_path: Path) -> None:
 
     stage_dir = tmp_path / "simulate"
     _fake_sim_stage(stage_dir, n_blocks=None)
-    cfg = OmegaConf.create({"sim": {"dt": 1e-3, "record_hz": 100}})
+    cfg = BY_NAME["simulate"].config(OmegaConf.create({"sim": {"dt": 1e-3, "record_hz": 100}}))
     path = tmp_path / "rec.rrd"
     rec = rr.RecordingStream("test", recording_id="plane")
     rec.save(str(path), default_blueprint=rr.blueprint.Blueprint(simulate.views(stage_dir, cfg)))
@@ -219,8 +220,8 @@ def test_sim_quantities_are_downsampled_to_record_hz(finished_run: Path) -> None
     """The recording half of test_simulate_stage's stage=all check, on the per-quantity entities: the
     recording's copy of each run (saved beside it at sim.record_hz, 50 Hz) is the full-rate run every
     20th step, and that is what is drawn."""
-    run = runs.load_run(finished_run / "simulate" / "Angle__incremental_nn.npz")
-    view = runs.load_view(finished_run / "simulate" / "Angle__incremental_nn.npz", 20)
+    path = finished_run / "simulate" / runs.run_file("Angle", runs.Controller.incremental_nn)
+    run, view = runs.load_run(path), runs.load_view(path, 20)
     for k in runs.VIEW_ARRAYS:
         np.testing.assert_array_equal(view[k], run[k][::20])
     assert not any(k.startswith("view_") for k in run)  # load_run gives the run's own arrays
@@ -253,7 +254,7 @@ def test_the_pens_orientation_is_drawn_as_its_frame(tmp_path: Path) -> None:
     rec = rr.RecordingStream("idmp-test", recording_id="pen")
     path = tmp_path / "pen.rrd"
     rec.save(path)
-    ingest.record(rec, stage_dir, OmegaConf.create({}))
+    ingest.record(rec, stage_dir, BY_NAME["ingest"].config(OmegaConf.create({})))
     rec.flush()
     chunks = _chunks(path)
     pens = sorted(e for e in chunks if e.endswith("/pen"))
