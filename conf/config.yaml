@@ -19,6 +19,11 @@ hydra:
   callbacks:
     sweep_progress:
       _target_: pipeline.runtime.progress.SweepProgress
+  help:
+    # `idmp-run --help`: how the run is typed, above Hydra's lists of the groups and of every key.
+    header: |
+      idmp-run (or python -m pipeline): run the pipeline's stages for one configuration, or a sweep (-m).
+      usage: idmp-run [stage=all|NAME|[NAME,...]] [experiment=NAME] [GROUP=OPTION ...] [KEY=VALUE ...]
   job:
     name: pipeline
     config:

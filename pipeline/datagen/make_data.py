@@ -19,7 +19,7 @@ write the same bytes.
 
 from __future__ import annotations
 
-import argparse
+import sys
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +31,7 @@ from scipy.io import loadmat
 from pipeline.geometry.obstacle import OBSTACLE, ObstacleTask
 from pipeline.logs.haptic_log import HapticLog, Topics
 from pipeline.logs.writer import write_log
+from pipeline.runtime.cli import argument_parser
 
 __all__ = [
     "make_all",
@@ -443,16 +444,21 @@ def make_all(out_dir: str | Path = "data", *, lasa: list[str] | None = None) -> 
     return written
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> int:
+    ap = argument_parser("pipeline.datagen.make_data", __doc__)
     ap.add_argument("--out", default="data", help="output directory (default: data/)")
     args = ap.parse_args(argv)
-    paths = make_all(args.out)
+    try:
+        paths = make_all(args.out)
+    except OSError as err:  # an unwritable --out: one line, not a traceback
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     total = sum(p.stat().st_size for p in paths)
     for p in paths:
         print(f"{p.stat().st_size / 1024:8.1f} KiB  {p}")
     print(f"{len(paths)} files, {total / 2**20:.2f} MiB")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

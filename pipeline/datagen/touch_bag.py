@@ -18,8 +18,8 @@ Touch's workspace.  Deterministic: the same call writes the same messages.
 
 from __future__ import annotations
 
-import argparse
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -27,9 +27,10 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Rosbag2Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from pipeline.datagen.make_data import lasa_log
+from pipeline.datagen.make_data import lasa_demos, lasa_log, lasa_shapes
 from pipeline.logs.typestore import shipped_msg_files
 from pipeline.robots.haptic_devices import device
+from pipeline.runtime.cli import argument_parser
 
 __all__ = ["DEVICE_CLOCK_NS", "write_touch_bag"]
 
@@ -108,18 +109,30 @@ def write_touch_bag(out: str | Path, shape: str = "Angle", n_demos: int = 3) -> 
     return out
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(
-        prog="python -m pipeline.datagen.touch_bag", description=__doc__.splitlines()[0]
-    )
+def main(argv: list[str] | None = None) -> int:
+    ap = argument_parser("pipeline.datagen.touch_bag", __doc__)
     ap.add_argument("out", help="the rosbag2 directory to write (replaced if it exists)")
-    ap.add_argument("--shape", default="Angle", help="the LASA shape (default: Angle)")
+    ap.add_argument(
+        "--shape",
+        default="Angle",
+        choices=lasa_shapes(),
+        metavar="SHAPE",
+        help="a LASA shape (default: Angle)",
+    )
     ap.add_argument("--demos", type=int, default=3, help="demonstrations in the session (default: 3)")
     args = ap.parse_args(argv)
-    path = write_touch_bag(args.out, args.shape, args.demos)
+    available = len(lasa_demos(args.shape)[1])
+    if not 1 <= args.demos <= available:
+        ap.error(f"--demos: {args.shape} has {available} demonstrations, not {args.demos}")
+    try:
+        path = write_touch_bag(args.out, args.shape, args.demos)
+    except OSError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     size = sum(f.stat().st_size for f in path.iterdir())
     print(f"{path}: a Touch driver's rosbag2 directory, {size / 1024:.0f} KiB")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

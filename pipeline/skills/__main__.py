@@ -20,6 +20,7 @@ import sys
 import warnings
 from pathlib import Path
 
+from pipeline.runtime.cli import argument_parser
 from pipeline.skills import history as skill_history
 from pipeline.skills.store import DEFAULT_ROOT, MANIFEST, SkillStore, check_name, parse_ref
 
@@ -108,7 +109,7 @@ def _rm(store: SkillStore, args: argparse.Namespace) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m pipeline.skills", description=__doc__.split("\n\n")[0])
+    p = argument_parser("pipeline.skills", __doc__)
     p.add_argument("--store", type=Path, default=DEFAULT_ROOT, help="the store directory (default: skills)")
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="every skill, its latest version and count").set_defaults(run=_list)

@@ -23,7 +23,6 @@ Example::
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections import Counter
 from pathlib import Path
@@ -32,6 +31,7 @@ import pandas as pd
 import yaml
 
 from pipeline.contracts.scores import CHARTED, SCORES
+from pipeline.runtime.cli import argument_parser
 from pipeline.runtime.rundir import NON_RESULT_KEYS
 from pipeline.viz import compare_recording
 
@@ -194,9 +194,7 @@ def compare(
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m pipeline.tools.compare", description=__doc__.split("\n\n")[0]
-    )
+    parser = argument_parser("pipeline.tools.compare", __doc__)
     parser.add_argument(
         "sweep", type=Path, help="a sweep directory (multirun/<date>/<time>) or any parent of run dirs"
     )

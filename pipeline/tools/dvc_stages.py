@@ -7,7 +7,6 @@ exits 1 when the committed file differs from what this writes (a test runs it).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -15,6 +14,7 @@ import yaml
 
 from pipeline import registry
 from pipeline.contracts import report, scores
+from pipeline.runtime.cli import argument_parser
 from pipeline.runtime.code_digest import module_files
 
 REPO = Path(__file__).resolve().parents[2]
@@ -79,9 +79,9 @@ def render() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argument_parser("pipeline.tools.dvc_stages", __doc__)
     parser.add_argument("--check", action="store_true", help="exit 1 if dvc.yaml is not what this writes")
-    parser.add_argument("--out", type=Path, default=REPO / "dvc.yaml")
+    parser.add_argument("--out", type=Path, default=REPO / "dvc.yaml", help="the file (default: the repo's)")
     args = parser.parse_args(argv)
     text = render()
     if args.check:

@@ -18,7 +18,6 @@ the cut shown is the one ``python -m pipeline`` with the same overrides makes.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,6 +34,7 @@ from pipeline.logs.sources import Recording, expand
 from pipeline.logs.stream import BagData, TopicStream
 from pipeline.processing import segment
 from pipeline.processing.data_section import read_recording
+from pipeline.runtime.cli import argument_parser
 from pipeline.runtime.errors import DataError
 
 CONF = Path(__file__).resolve().parents[2] / "conf"
@@ -146,9 +146,7 @@ def inspect_recording(recording: Recording, cfg: DictConfig, figure_dir: Path | 
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m pipeline.tools.inspect_logs", description=__doc__.split("\n")[0]
-    )
+    parser = argument_parser("pipeline.tools.inspect_logs", __doc__)
     parser.add_argument(
         "items", nargs="+", help="recordings (files, rosbag2 directories, globs) and overrides"
     )

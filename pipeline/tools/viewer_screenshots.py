@@ -40,6 +40,8 @@ import rerun.blueprint as rrb
 from PIL import Image
 from rerun.chunk import Chunk, RrdReader
 
+from pipeline.runtime.cli import argument_parser
+
 if TYPE_CHECKING:
     from playwright.sync_api import Page
 
@@ -291,21 +293,31 @@ def blank_reason(png: Path, min_colourful: float = 0.001, min_ink: float = 0.02)
     return f"{png.name}: {colourful:.2%} coloured, {ink:.2%} inked pixels (under {limits})"
 
 
+def _page_size(text: str) -> tuple[int, int]:
+    """``"1280x800"`` -> ``(1280, 800)``; argparse turns the error into a usage message."""
+    match = re.fullmatch(r"(\d+)x(\d+)", text)
+    if not match:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, e.g. 1280x800, got {text!r}")
+    return int(match[1]), int(match[2])
+
+
 def main(argv: list[str] | None = None) -> int:
     """The command line: ``RRD --out DIR [--prefix P] [--timeout S] [--size WxH]``; exit status 1 when a
     tab is blank, 2 without Chromium or Playwright."""
-    parser = argparse.ArgumentParser(
-        prog="python -m pipeline.tools.viewer_screenshots", description=__doc__.split("\n")[0]
-    )
+    parser = argument_parser("pipeline.tools.viewer_screenshots", __doc__)
     parser.add_argument("rrd", type=Path, help="a rerun recording (.rrd) with a default blueprint")
     parser.add_argument("--out", type=Path, required=True, help="directory of the PNGs")
     parser.add_argument("--prefix", help="file-name prefix (default: the recording's stem)")
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds to wait for each tab")
-    parser.add_argument("--size", default=f"{SIZE[0]}x{SIZE[1]}", help="page size, WIDTHxHEIGHT pixels")
+    parser.add_argument(
+        "--size",
+        type=_page_size,
+        default=SIZE,
+        help=f"page size, WIDTHxHEIGHT pixels (default {SIZE[0]}x{SIZE[1]})",
+    )
     args = parser.parse_args(argv)
-    width, height = (int(v) for v in args.size.split("x"))
     try:
-        paths = screenshot_tabs(args.rrd, args.out, args.prefix, args.timeout, (width, height))
+        paths = screenshot_tabs(args.rrd, args.out, args.prefix, args.timeout, args.size)
     except ViewerError as e:
         print(f"viewer_screenshots: {e}", file=sys.stderr)
         return 2
