@@ -486,10 +486,13 @@ class LstsqAppend:
 def solve_appended(
     lemma1: LstsqAppend, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The modification weights of eq. (23) by a Lemma 1 solver for :math:`\\Psi` made once per growth:
-    ``(theta_C, theta_U)`` of the target columns ``delta_f`` on ``[Psi, -upsilon]`` weighted by
-    :math:`\\Gamma / (1 - \\Gamma)` (:func:`idmp.idmp.modification_weights` without the reuse). The
-    arrays, made by the growth, are used as given (2-D, finite, double precision: not checked)."""
+    """The modification weights :math:`\\theta_C, \\theta_U` of eq. (24) (eq. (29): several right-hand
+    sides) by a Lemma 1 solver for :math:`\\Psi` made once per growth.
+
+    Solves :math:`[\\Psi \\,|\\, -\\Upsilon] [\\theta_C; \\theta_U] = \\Delta f\\, \\Gamma / (1 - \\Gamma)`
+    in the minimum-norm least-squares sense from :math:`\\Psi^+` and the current block :math:`\\Upsilon`
+    (``upsilon``; ``delta_f`` holds one column per right-hand side). The arrays, made by the growth,
+    are used as given (2-D, finite, double precision: not checked)."""
     Y = delta_f * (gamma / (1.0 - gamma))[:, None]
     W = lemma1._solve(lemma1.A_pinv @ Y, Y, -upsilon)
     n = lemma1.A.shape[1]

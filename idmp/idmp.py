@@ -47,24 +47,6 @@ from .primitive import PreparedRollout, Primitive
 from .transition import TransitionState, Zeta, enhancement_nodes, grown_forcing, incremental_features
 from .validation import Demo, check_choice, check_count, check_demos, check_positive
 
-
-def modification_weights(
-    Psi: np.ndarray,
-    Psi_pinv: np.ndarray,
-    gamma: np.ndarray,
-    upsilon: np.ndarray,
-    delta_f: np.ndarray,
-    rcond: float | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Weights :math:`\\theta_C, \\theta_U` of eq. (24) (eq. 29: several right-hand sides), by Lemma 1.
-
-    Solves :math:`[\\Psi \\,|\\, -\\Upsilon] [\\theta_C; \\theta_U] = \\Delta f\\, \\Gamma / (1 - \\Gamma)`
-    in the minimum-norm least-squares sense, from :math:`\\Psi^+` and the current block
-    :math:`\\Upsilon`.
-    """
-    return solve_appended(LstsqAppend(Psi, Psi_pinv, rcond=rcond), gamma, upsilon, delta_f)
-
-
 _blas_controller: ThreadpoolController | None = None
 _NODES_PER_DRAW = 10  # growth draws nodes this many at a time (at most this many unused if it stops)
 
