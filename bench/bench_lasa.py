@@ -29,7 +29,7 @@ from idmp import DMP, IDMP, DMPPlus
 from idmp.metrics import mse
 
 try:  # the peer library lives in the `bench` extra
-    from movement_primitives.dmp import DMP as PeerDMP
+    from movement_primitives.dmp import DMP as PeerDMP  # noqa: N811 - a class, not a constant
 except ImportError:  # pragma: no cover - reported in the table
     PeerDMP = None
 
@@ -85,14 +85,14 @@ def score_ours(name, make, demos, repeats, grow=None):
     state = model if grow is None else model.at(model.n_increments_)
     errors = [mse(state.rollout(t, x0=x[0], g=x[-1], tau=t[-1] - t[0]), x) for t, x in demos]
     _, rollout_s = timed(lambda: state.rollout(demos[0][0]), max(repeats, 20))
-    return dict(
-        method=name,
-        mse_mm2=float(np.mean(errors)),
-        fit_ms=fit_s * 1e3,
-        rollout_ms=rollout_s * 1e3,
-        grow_ms=grow_s * 1e3,
-        increments=increments,
-    )
+    return {
+        "method": name,
+        "mse_mm2": float(np.mean(errors)),
+        "fit_ms": fit_s * 1e3,
+        "rollout_ms": rollout_s * 1e3,
+        "grow_ms": grow_s * 1e3,
+        "increments": increments,
+    }
 
 
 def score_peer(n_weights, demos, repeats):
@@ -107,14 +107,14 @@ def score_peer(n_weights, demos, repeats):
 
     peer, fit_s = timed(fit, repeats)
     (_, y), rollout_s = timed(peer.open_loop, max(3, repeats // 2))
-    return dict(
-        method=f"movement_primitives DMP({n_weights})",
-        mse_mm2=mse(y[: len(x)], x),
-        fit_ms=fit_s * 1e3,
-        rollout_ms=rollout_s * 1e3,
-        grow_ms=np.nan,
-        increments=0,
-    )
+    return {
+        "method": f"movement_primitives DMP({n_weights})",
+        "mse_mm2": mse(y[: len(x)], x),
+        "fit_ms": fit_s * 1e3,
+        "rollout_ms": rollout_s * 1e3,
+        "grow_ms": np.nan,
+        "increments": 0,
+    }
 
 
 def methods():
@@ -122,7 +122,7 @@ def methods():
     rows = [(f"DMP({n})", (lambda n=n: DMP(n)), None) for n in (5, 20, 35, 40)]
     rows += [(f"DMP+({n}) local", (lambda n=n: DMPPlus(n)), None) for n in (5, 20)]
     rows += [(f"DMP+({n}) global", (lambda n=n: DMPPlus(n, solver="global")), None) for n in (5, 20)]
-    rows += [(f"IDMP({n}+30)", (lambda n=n: DMP(n)), dict(max_increments=30)) for n in (5, 20)]
+    rows += [(f"IDMP({n}+30)", (lambda n=n: DMP(n)), {"max_increments": 30}) for n in (5, 20)]
     return rows
 
 
@@ -164,7 +164,7 @@ def parameter_count(method: str) -> str:
 def headline(table: pd.DataFrame) -> list[str]:
     first = table[table["mode"] == "first demo"].set_index("method")
     get = lambda m, c: first.loc[m, c] if m in first.index else np.nan  # noqa: E731
-    lines = [
+    return [
         f"DMP(20) MSE {get('DMP(20)', 'mse_mm2'):.4g} mm^2 vs movement_primitives DMP(20) "
         f"{get('movement_primitives DMP(20)', 'mse_mm2'):.4g} mm^2",
         f"IDMP(5+30) MSE {get('IDMP(5+30)', 'mse_mm2'):.4g} mm^2 (target <= 0.005); "
@@ -176,7 +176,6 @@ def headline(table: pd.DataFrame) -> list[str]:
         "IDMP growth 0 -> 30 increments incl. stop-criterion rollouts: "
         f"{get('IDMP(5+30)', 'grow_ms'):.3g} ms per shape (target < 50)",
     ]
-    return lines
 
 
 def main(argv=None) -> int:

@@ -48,9 +48,9 @@ print(f"grown on after loading - grown at once: at most {difference:.1e} mm")
 
 fig, (paths, errors) = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained")
 for skill, label, style in [
-    (saved, "saved, m = 5", dict(color="C0", lw=3)),
-    (loaded.at(5), "loaded, m = 5", dict(color="C1", ls="--")),
-    (loaded, f"loaded and grown on, m = {loaded.n_increments_}", dict(color="C2")),
+    (saved, "saved, m = 5", {"color": "C0", "lw": 3}),
+    (loaded.at(5), "loaded, m = 5", {"color": "C1", "ls": "--"}),
+    (loaded, f"loaded and grown on, m = {loaded.n_increments_}", {"color": "C2"}),
 ]:
     paths.semilogy(t, np.linalg.norm(skill.rollout(t) - x, axis=1), label=label, **style)
 paths.set(title="Distance to the new demonstration (Trapezoid)", xlabel="time (s)", ylabel="|x^N - x| (mm)")

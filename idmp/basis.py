@@ -15,8 +15,10 @@ TINY = 1e-300  # keeps sum(phi) > 0 where every kernel has underflowed
 
 
 class Placement(enum.StrEnum):
-    """Where the kernels go: evenly spaced in time (:func:`kernel_centres`), or at random
-    (:func:`random_kernels`)."""
+    """Where the kernels go: evenly spaced in time, or at random.
+
+    The placements of :func:`kernel_centres` and :func:`random_kernels`.
+    """
 
     time = "time"
     random = "random"

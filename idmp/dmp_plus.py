@@ -80,8 +80,10 @@ class DMPPlus(DMP):
         return np.where(inside, self.kernels(s), 0.0)
 
     def features(self, s: np.ndarray) -> np.ndarray:
-        """Design matrix ``[psi~ s / sum psi~ | psi~ / sum psi~]``, shape (T, 2 n); zero rows where no
-        kernel is active."""
+        """Design matrix ``[psi~ s / sum psi~ | psi~ / sum psi~]``, shape (T, 2 n).
+
+        Zero rows where no kernel is active.
+        """
         psi = self.truncated_kernels(s)
         total = psi.sum(axis=1)
         normalised = np.divide(psi, total[:, None], out=np.zeros_like(psi), where=total[:, None] > 0)

@@ -77,8 +77,10 @@ def _foh_filters(dt: float, tau: float, K: float, D: float):
 
 
 def _initial_conditions(den: np.ndarray, y_past: np.ndarray) -> np.ndarray:
-    """``lfilter`` state (transposed direct form II) reproducing outputs ``y[-1], y[-2]`` with zero
-    past input."""
+    """``lfilter`` state (transposed direct form II) reproducing outputs ``y[-1], y[-2]``.
+
+    With zero past input.
+    """
     a1, a2 = den[1] / den[0], den[2] / den[0]
     return np.stack([-a1 * y_past[0] - a2 * y_past[1], -a2 * y_past[0]])
 
@@ -126,8 +128,11 @@ def integrate_uniform(
 
 
 def _past_states(filters: tuple, u0: np.ndarray, x0: np.ndarray, v0: np.ndarray) -> tuple[np.ndarray, ...]:
-    """States ``w`` one and two steps before the start under zero input, each (2, d), from which
-    :func:`_initial_conditions` gives lfilter's initial state; ``filters`` from :func:`_foh_filters`."""
+    """States ``w`` one and two steps before the start under zero input, each (2, d).
+
+    From them :func:`_initial_conditions` gives lfilter's initial state; ``filters`` from
+    :func:`_foh_filters`.
+    """
     gamma2, Phi_inv = filters[4], filters[5]
     w0 = np.stack([x0, v0]) - gamma2[:, None] * u0[None, :]
     w_m1 = Phi_inv @ w0

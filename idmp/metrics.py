@@ -27,8 +27,10 @@ def mse(a, b) -> float:
 
 
 def rmse(a, b) -> float:
-    """Root mean squared Euclidean distance:
-    :math:`\\sqrt{\\frac{1}{T}\\sum_k \\lVert a_k - b_k \\rVert^2}`."""
+    """Root mean squared Euclidean distance.
+
+    :math:`\\sqrt{\\frac{1}{T}\\sum_k \\lVert a_k - b_k \\rVert^2}`.
+    """
     a, b = _pair(a, b)
     return float(np.sqrt(np.mean(np.sum((a - b) ** 2, axis=1))))
 
@@ -57,8 +59,10 @@ def dtw_distance(a, b) -> float:
 
 
 def jerk_cost(t, x) -> float:
-    """Integrated squared jerk :math:`\\int \\lVert \\dddot x \\rVert^2 dt` (finite differences), a
-    smoothness measure."""
+    """Integrated squared jerk :math:`\\int \\lVert \\dddot x \\rVert^2 dt` (finite differences).
+
+    A smoothness measure.
+    """
     t = np.asarray(t, dtype=float)
     x = np.atleast_2d(np.asarray(x, dtype=float))
     jerk = x

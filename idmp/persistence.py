@@ -85,7 +85,7 @@ def save(path: str | os.PathLike, fmt: Format, meta: dict, arrays: Mapping[str, 
             np.savez(fh, **{_META: np.array(text)}, **arrays)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        tmp.replace(path)
     finally:
         tmp.unlink(missing_ok=True)
 

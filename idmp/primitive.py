@@ -185,8 +185,11 @@ class PreparedRollout:
         return self._integrate(self.input(f), velocity=False)[0]
 
     def positions_many(self, forcings: list[np.ndarray]) -> list[np.ndarray]:
-        """:meth:`positions` for several forcing terms, the same values bit for bit; on a uniform
-        ``t`` they are integrated together (:func:`~idmp.integrate.integrate_uniform_positions`)."""
+        """:meth:`positions` for several forcing terms, the same values bit for bit.
+
+        On a uniform ``t`` they are integrated together
+        (:func:`~idmp.integrate.integrate_uniform_positions`).
+        """
         if not self.uniform or len(forcings) < 2:
             return [self.positions(f) for f in forcings]
         dt = self.t[1] - self.t[0]  # as integrate_on_grid takes it (t has at least 3 samples)

@@ -62,6 +62,17 @@ def degenerate_dimensions(
 
 
 def warn_degenerate(mask: np.ndarray, tol: float) -> None:
+    """Warn (:class:`DegenerateGoalWarning`) if start and goal coincide in any dimension.
+
+    The warning names those dimensions and points at the code that called the fit (two frames up).
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (d,)
+        The dimensions whose forcing term is learnt unscaled (:func:`degenerate_dimensions`).
+    tol : float
+        The relative tolerance the mask was made with, quoted in the message.
+    """
     if mask.any():
         dims = ", ".join(str(i) for i in np.flatnonzero(mask))
         warnings.warn(

@@ -1,6 +1,8 @@
-"""Argument checks shared by the library's public functions: each failure is a ValueError that says
-what is wrong -- a :class:`~idmp.errors.ParameterError` for a parameter out of range, a plain
-ValueError for bad data."""
+"""Argument checks shared by the library's public functions.
+
+Each failure is a ValueError that says what is wrong -- a :class:`~idmp.errors.ParameterError` for a
+parameter out of range, a plain ValueError for bad data.
+"""
 
 from __future__ import annotations
 
@@ -26,6 +28,25 @@ class Demo:
 
 
 def check_time(t, name: str = "t") -> np.ndarray:
+    """Sample times as a float array, checked.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Sample times: at least 3, finite and strictly increasing.
+    name : str
+        The argument's name in the error messages.
+
+    Returns
+    -------
+    ndarray, shape (T,)
+        ``t`` as floats.
+
+    Raises
+    ------
+    ValueError
+        Naming the first offending sample.
+    """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1:
         raise ValueError(f"{name} must be a 1-D array of sample times, got shape {t.shape}")
@@ -44,6 +65,27 @@ def check_time(t, name: str = "t") -> np.ndarray:
 
 
 def check_trajectory(x, n_samples: int, name: str = "x") -> np.ndarray:
+    """Samples of a trajectory as a float array of shape (T, d), checked.
+
+    Parameters
+    ----------
+    x : array_like, shape (T, d) or (T,)
+        Finite samples, one row per sample time; a 1-D array is one dimension.
+    n_samples : int
+        The number of sample times ``T`` the rows must match.
+    name : str
+        The argument's name in the error messages.
+
+    Returns
+    -------
+    ndarray, shape (T, d)
+        ``x`` as floats, 2-D.
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape, or naming the first sample that holds NaN or inf.
+    """
     x = np.asarray(x, dtype=float)
     if x.ndim == 1:
         x = x[:, None]
@@ -95,6 +137,26 @@ def check_demos(t, x, xd=None, xdd=None) -> list[Demo]:
 
 
 def check_point(p, d: int, name: str) -> np.ndarray:
+    """A point of the skill's space (a start or a goal) as a flat float array, checked.
+
+    Parameters
+    ----------
+    p : array_like
+        ``d`` finite numbers, in any shape.
+    d : int
+        The skill's dimension.
+    name : str
+        The argument's name in the error messages.
+
+    Returns
+    -------
+    ndarray, shape (d,)
+
+    Raises
+    ------
+    ValueError
+        For a wrong number of elements, or NaN or inf.
+    """
     p = np.asarray(p, dtype=float).reshape(-1)
     if p.size != d:
         raise ValueError(f"{name} must have {d} elements (the skill's dimension), got {p.size}")
@@ -104,6 +166,13 @@ def check_point(p, d: int, name: str) -> np.ndarray:
 
 
 def check_positive(value, name: str) -> float:
+    """``value`` as a float, which must be finite and greater than zero.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``, otherwise.
+    """
     value = float(value)
     if not np.isfinite(value) or value <= 0:
         raise ParameterError(f"{name} must be a positive number, got {value!r}")
@@ -111,6 +180,13 @@ def check_positive(value, name: str) -> float:
 
 
 def check_count(value, name: str, minimum: int = 1) -> int:
+    """``value`` as an int, which must be a whole number (not a bool) of at least ``minimum``.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``, otherwise.
+    """
     if isinstance(value, bool) or int(value) != value or value < minimum:
         raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)

@@ -1,5 +1,8 @@
-"""Performance envelope, barrier Lyapunov terms, incremental RBF network and tracking controllers
-(Section 4 of the paper).  Pure numpy/scipy (numba optional); no simulator here."""
+"""Tracking controllers with a performance envelope (Section 4 of the paper).
+
+The envelope, the barrier Lyapunov terms, the incremental RBF network and the controllers.  Pure
+numpy/scipy (numba optional); no simulator here.
+"""
 
 from idmp.control.controllers import (
     CONTROLLERS,

@@ -25,8 +25,9 @@ except ImportError:  # pragma: no cover
 
 
 def maybe_njit(fn: F | None = None, *, error_model: str = "python", cache: bool = True) -> F:
-    """``numba.njit(cache=cache, error_model=error_model)(fn)`` when numba is available, else ``fn``
-    itself; without ``fn``, the decorator.
+    """``numba.njit(cache=cache, error_model=error_model)(fn)`` when numba is available, else ``fn``.
+
+    Without ``fn``, the decorator.
 
     ``error_model="numpy"`` makes a scalar division by zero give ``inf``/``nan`` as numpy's array
     arithmetic does (numba's default raises ``ZeroDivisionError``), for kernels that must behave like

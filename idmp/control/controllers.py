@@ -204,9 +204,12 @@ class Controller(ABC):
         """Called after the last step (learning controllers publish their state here)."""
 
     def compiled_law(self) -> CompiledLaw | None:
-        """After :meth:`prepare`: the law as a compiled kernel of :mod:`idmp.control.kernels` and its
-        arrays, for a loop that fuses it with the plant's I/O (bit for bit :meth:`torque`); ``None``
-        where :meth:`torque` must be called (e.g. a subclass's own law, or without numba)."""
+        """After :meth:`prepare`: the law as a compiled kernel and its arrays, or ``None``.
+
+        The kernel (of :mod:`idmp.control.kernels`) is for a loop that fuses it with the plant's I/O,
+        bit for bit :meth:`torque`; ``None`` where :meth:`torque` must be called (e.g. a subclass's own
+        law, or without numba).
+        """
         return None
 
 
@@ -231,14 +234,36 @@ class PDController(Controller):
         self.gravity_compensation = gravity_compensation
 
     def prepare(self, plan: Plan, model: DynamicsModel) -> None:
+        """Keep the plan and the model; the nominal gravity ``G^(q_d)`` along the plan (or zeros)."""
         super().prepare(plan, model)
         n = plan.q.shape[1]
         self._g = model.terms(plan.q, plan.qd)[2] if self.gravity_compensation else np.zeros((len(plan.t), n))
 
     def torque(self, k, q, qd, tau_e_hat):
+        """:func:`pd_torque` on the error to the plan's step ``k``, minus ``tau^_e``.
+
+        Parameters
+        ----------
+        k : int
+            The step: the row of the plan.
+        q, qd : ndarray (n,)
+            The measured joint angles and velocities.
+        tau_e_hat : ndarray (n,)
+            The estimated external torque, subtracted.
+
+        Returns
+        -------
+        ndarray (n,)
+            ``Kp e + Kd e' + G^(q_d) - tau^_e``, ``e = q_d - q``.
+        """
         return pd_torque(self.plan.q[k] - q, self.plan.qd[k] - qd, self.kp, self.kd, self._g[k]) - tau_e_hat
 
     def compiled_law(self) -> CompiledLaw | None:
+        """``CompiledLaw(LawKind.pd, (D, g))``: the PD law with its feed-forward.
+
+        ``D = [q_d, q_d', G^(q_d)]`` (T, 3n), ``g = [Kp, Kd]`` (2n); ``None`` for a subclass whose
+        :meth:`torque` is its own.
+        """
         if type(self).torque is not PDController.torque:  # a subclass with a law of its own
             return None
         n = self.plan.q.shape[1]
@@ -268,6 +293,11 @@ class ComputedTorqueController(Controller):
         self.kd = np.asarray(kd, dtype=float)
 
     def torque(self, k, q, qd, tau_e_hat):
+        """:func:`computed_torque` at the measured ``q, qd`` for the plan's step ``k``, minus ``tau^_e``.
+
+        Parameters and result as :meth:`PDController.torque`; the nominal model's inverse dynamics
+        are evaluated here, every call.
+        """
         plan = self.plan
         return (
             computed_torque(self.model, q, qd, plan.qdd[k], plan.q[k] - q, plan.qd[k] - qd, self.kp, self.kd)
@@ -275,8 +305,11 @@ class ComputedTorqueController(Controller):
         )
 
     def compiled_law(self) -> CompiledLaw | None:
-        """``CompiledLaw(LawKind.ct, (D, g))``, ``D = [q_d, q_d', q_d'']`` (T, 3n), ``g = [Kp, Kd]`` (2n): the
-        command of :func:`~idmp.control.kernels.ct_command`, for ``self.model``'s inverse dynamics."""
+        """``CompiledLaw(LawKind.ct, (D, g))``: the acceleration command of computed torque.
+
+        ``D = [q_d, q_d', q_d'']`` (T, 3n), ``g = [Kp, Kd]`` (2n): the command of
+        :func:`~idmp.control.kernels.ct_command`, for ``self.model``'s inverse dynamics.
+        """
         if type(self).torque is not ComputedTorqueController.torque:  # a subclass with a law of its own
             return None
         n = self.plan.q.shape[1]
@@ -336,6 +369,14 @@ class AdaptiveNNController(Controller):
             self.network = self._make_network(plan)
 
     def prepare(self, plan: Plan, model: DynamicsModel) -> None:
+        """Everything of law (32) and update (44) that depends on the plan only.
+
+        The centres (made, or grown, for the plan), the nominal terms ``M^, C^, G^`` and the envelope's
+        bounds packed per step (:func:`pack_plan_terms`), the active features of each step
+        (:func:`active_features`), the adaptation rate ``Gamma_s`` (divided by the mean feature energy
+        if ``gains.normalise_gamma``), the weight store ``W = c U`` from ``self.network``, and
+        :func:`nn_step` compiled for these arrays.
+        """
         super().prepare(plan, model)
         self._update_centres(plan)
         n = plan.q.shape[1]
@@ -385,6 +426,11 @@ class AdaptiveNNController(Controller):
             self._c[0] = 1.0
 
     def torque(self, k, q, qd, tau_e_hat):
+        """One step of law (32) with update (44): :func:`nn_step` at the plan's step ``k``.
+
+        Parameters and result as :meth:`PDController.torque`.  Updates the weight store in place;
+        :meth:`finish` writes it back to ``self.network``.
+        """
         f64 = np.float64  # the specialised kernel takes exactly C-contiguous float64 vectors
         return self._step(
             int(k),
@@ -400,6 +446,12 @@ class AdaptiveNNController(Controller):
         )
 
     def compiled_law(self) -> CompiledLaw | None:
+        """``CompiledLaw(LawKind.nn, (P, SI, SN, SV, U, c, p))``: :func:`nn_step`'s arrays.
+
+        The arrays :meth:`prepare` made, ``SN`` (the number of active centres of each step) among them;
+        the loop updates the weight store ``U, c`` in place.  ``None`` for a subclass whose :meth:`torque`
+        is its own.
+        """
         if type(self).torque is not AdaptiveNNController.torque:  # a subclass with a law of its own
             return None
         return CompiledLaw(LawKind.nn, (self._P, self._SI, self._SN, self._SV, self._U, self._c, self._p))

@@ -1,5 +1,7 @@
-"""Gains of the adaptive NN law (32) and its weight update (44), one dataclass shared by the NN
-controllers (:mod:`idmp.control.controllers`)."""
+"""Gains of the adaptive NN law (32) and its weight update (44).
+
+One dataclass shared by the NN controllers (:mod:`idmp.control.controllers`).
+"""
 
 from __future__ import annotations
 

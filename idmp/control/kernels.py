@@ -5,7 +5,7 @@ hundred active centres its temporaries (the gathered ``K x n`` weights, the oute
 length-``n`` vectors) cost several times the arithmetic.  :func:`nn_law` and :func:`pd_law` compute
 the same floating-point operations, in the same order, in scalar loops that write into the caller's
 arrays: their torques and weight updates equal ``nn_step``'s and :func:`pd_torque`'s bit for bit
-(``tests/test_control.py``).  The order that matters: numba's ``sum(axis)`` adds the terms one after
+(``tests/idmp/test_control.py``).  The order that matters: numba's ``sum(axis)`` adds the terms one after
 the other onto ``0.0``, and ``tau`` is summed term by term from the left, exactly as written in
 ``nn_step``.
 
@@ -39,11 +39,13 @@ class LawKind(enum.StrEnum):
 
 
 class CompiledLaw(NamedTuple):
-    """A controller's law for a fused loop: ``kind`` names the kernel (:class:`LawKind`; for
-    ``LawKind.ct``, the acceleration command of computed torque, the loop evaluates the inverse
-    dynamics), ``arrays`` are its arguments after ``(k, q, qd, tau_e_hat)`` (``(k, q, qd)`` for
-    ``LawKind.ct``), in order (the NN law updates its weight store and leakage scale among them in
-    place)."""
+    """A controller's law for a fused loop: the kernel's kind and its arrays.
+
+    ``kind`` names the kernel (:class:`LawKind`; for ``LawKind.ct``, the acceleration command of
+    computed torque, the loop evaluates the inverse dynamics), ``arrays`` are its arguments after
+    ``(k, q, qd, tau_e_hat)`` (``(k, q, qd)`` for ``LawKind.ct``), in order (the NN law updates its
+    weight store and leakage scale among them in place).
+    """
 
     kind: LawKind
     arrays: tuple[np.ndarray, ...]
@@ -85,8 +87,10 @@ def _nn_law_row(
     p: np.ndarray,
     tau: np.ndarray,
 ) -> None:
-    """:func:`_nn_law` of one step: ``row = P[k]``, ``idx = SI[k]``, ``s = SV[k]``, ``m_act = SN[k]``
-    (a fused loop passes views of its own packed tables)."""
+    """:func:`_nn_law` of one step: ``row = P[k]``, ``idx = SI[k]``, ``s = SV[k]``, ``m_act = SN[k]``.
+
+    A fused loop passes views of its own packed tables.
+    """
     n = q.shape[0]
     nn2 = n * n
     o = 3 * n + 2 * nn2
@@ -167,8 +171,10 @@ def _nn_law(
     p: np.ndarray,
     tau: np.ndarray,
 ) -> None:
-    """:func:`~idmp.control.controllers.nn_step` into ``tau``, without temporaries (same arguments,
-    plus ``SN[k]``, the number of active centres of step ``k``: the leading entries of ``SI[k]``).
+    """:func:`~idmp.control.controllers.nn_step` into ``tau``, without temporaries.
+
+    The same arguments, plus ``SN[k]``, the number of active centres of step ``k``: the leading
+    entries of ``SI[k]``.
 
     The padding entries of a row all point at the scratch row ``N`` of ``U`` with feature ``0``; in
     ``nn_step`` they add ``0 * U[N]`` to ``W^T S`` and write ``U[N] + 0 * delta * Gamma_s dt / c``
@@ -193,8 +199,10 @@ ct_command_row = maybe_njit(_ct_command_row, error_model="numpy")
 
 
 def _ct_command(k: int, q: np.ndarray, qd: np.ndarray, D: np.ndarray, g: np.ndarray, a: np.ndarray) -> None:
-    """Computed torque's acceleration command into ``a``: ``q_d'' + Kd e' + Kp e``, the acceleration
-    :func:`~idmp.control.controllers.computed_torque` hands the nominal model's inverse dynamics.
+    """Computed torque's acceleration command into ``a``: ``q_d'' + Kd e' + Kp e``.
+
+    The acceleration :func:`~idmp.control.controllers.computed_torque` hands the nominal model's
+    inverse dynamics.
 
     ``D`` rows are ``[q_d, q_d', q_d'']`` (T, 3n); ``g = [Kp (n), Kd (n)]``.
     """

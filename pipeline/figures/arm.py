@@ -25,11 +25,11 @@ Points = Mapping[str, tuple[np.ndarray, np.ndarray]]  # link -> (frame origin, c
 
 # (from link's origin, to link's origin, style): the links as bars between joint axes
 _BARS = (
-    ("turret", "upper_arm", dict(color="0.4", lw=4)),
-    ("upper_arm", "forearm", dict(color="tab:blue", lw=3)),
-    ("forearm", "pen", dict(color="tab:blue", lw=2)),
-    ("pen", "pen_tip", dict(color="k", lw=1.2)),
-    ("crank", "link_c", dict(color="tab:orange", lw=3)),
+    ("turret", "upper_arm", {"color": "0.4", "lw": 4}),
+    ("upper_arm", "forearm", {"color": "tab:blue", "lw": 3}),
+    ("forearm", "pen", {"color": "tab:blue", "lw": 2}),
+    ("pen", "pen_tip", {"color": "k", "lw": 1.2}),
+    ("crank", "link_c", {"color": "tab:orange", "lw": 3}),
 )
 
 

@@ -137,7 +137,7 @@ def _check_readable(p: Path) -> None:
     """Refuse a path this user may not read, naming it (rather than a PermissionError later)."""
     kind = "directory" if p.is_dir() else "file"
     try:
-        os.listdir(p) if kind == "directory" else open(p, "rb").close()
+        list(p.iterdir()) if kind == "directory" else open(p, "rb").close()
     except PermissionError:
         raise DataError(f"{p}: permission denied: this user cannot read the {kind}") from None
 

@@ -23,6 +23,7 @@ fields the message has.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import numbers
 import re
@@ -236,10 +237,9 @@ def _unknown_type(where: _Where, role: str, expected: list[str], hint: str = "")
     s = where.stream
     fields = ""
     if len(s):
-        try:
+        # A message that does not decode: the type is the news, not the fields.
+        with contextlib.suppress(DataError):
             fields = f"; its fields: {_fields(s.decode(s.raw[0]))}"
-        except DataError:
-            pass  # a message that does not decode: the type is the news, not the fields
     return DataError(
         f"{where.path}: topic {s.topic}: unknown schema {s.msgtype!r}; expected {', '.join(expected)} "
         f"on the {role} topic{hint}{fields}"

@@ -72,7 +72,8 @@ def _check_readable(path: Path) -> None:
 
 def _one(item: str) -> list[Path]:
     if glob.has_magic(item):
-        hits = [Path(p) for p in sorted(glob.glob(item, recursive=True))]
+        # glob.glob, not Path.glob: the user's pattern may be absolute, which Path.glob refuses
+        hits = [Path(p) for p in sorted(glob.glob(item, recursive=True))]  # noqa: PTH207
         hits = [_bag_root(p) for p in hits if p.is_dir() or p.suffix in BAG_SUFFIXES]
         if not hits:
             raise DataError(f"the pattern {item!r} matches no recording; expected {_FORMS}")

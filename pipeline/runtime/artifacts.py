@@ -40,10 +40,10 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     # mkstemp creates 0600; artifacts are ordinary files, readable as the umask allows.
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
+    tmp.chmod(0o666 & ~umask)
     try:
         yield tmp
-        os.replace(tmp, path)
+        tmp.replace(path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

@@ -247,7 +247,7 @@ class RunDir:
             shutil.copytree(source / need, tmp, dirs_exist_ok=True, copy_function=_link_or_copy)
             if target.exists():
                 shutil.rmtree(target)
-            os.replace(tmp, target)
+            tmp.replace(target)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise

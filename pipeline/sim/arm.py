@@ -22,6 +22,7 @@ C(q, v) v``, so polarisation recovers its columns exactly from inverse dynamics:
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 import xml.etree.ElementTree as ET
@@ -169,10 +170,9 @@ class RigidBodyModel:
             self.client = -1
 
     def __del__(self) -> None:  # the client is a process-wide resource
-        try:
+        # Not built (connect failed: no ``client``), or the client is gone already (pybullet.error).
+        with contextlib.suppress(AttributeError, p.error):
             self.close()
-        except Exception:
-            pass
 
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """``M(q) qdd + C(q, qd) qd + G(q)``, (3,)."""
@@ -218,7 +218,8 @@ class RigidBodyModel:
         # The same pybullet calls as mass_matrix, coriolis_matrix and gravity, and the same bits: S has
         # one entry 0 or +-1 per row of each joint, so the tree's angles and velocities are exact in any
         # summation order, and the folds S^T (.) are checked equal to the per-sample ones
-        # (tests/test_sim.py).  Batched, a plan costs its 8 pybullet calls per sample and little else.
+        # (tests/pipeline/sim/test_sim.py).  Batched, a plan costs its 8 pybullet calls per sample and little
+        # else.
         zero = st.tree_velocities(np.zeros(n))
         eye = np.eye(n)
         shifted = np.empty((len(q), 2 * n, n))  # q' + e_k, q' - e_k for each joint k

@@ -148,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
         warnings.showwarning = _warning
         try:
             args.run(store, args)
-        except (ValueError, OSError) as err:  # DataError, ConfigError, UnknownSkill are ValueErrors
+        except (ValueError, OSError) as err:  # DataError, ConfigError, UnknownSkillError are ValueErrors
             print(f"error: {err}", file=sys.stderr)
             return 2
     return 0

@@ -117,9 +117,12 @@ def row(stored: StoredVersion, parent_errors: np.ndarray | None = None) -> Histo
     errors = np.asarray(getattr(model, "errors_", np.zeros(0)), float)
     own_from = 0
     # A version that kept growing its parent's IDMP repeats the parent's errors first.
-    if parent_errors is not None and 0 < parent_errors.size <= errors.size:
-        if np.array_equal(errors[: parent_errors.size], parent_errors):
-            own_from = parent_errors.size
+    if (
+        parent_errors is not None
+        and 0 < parent_errors.size <= errors.size
+        and np.array_equal(errors[: parent_errors.size], parent_errors)
+    ):
+        own_from = parent_errors.size
     network = stored.network()
     first_second, rmse = _scores(stored)
     lineage = stored.lineage
@@ -146,14 +149,14 @@ def history(store: SkillStore, name: str) -> list[HistoryRow]:
 
     Raises
     ------
-    UnknownSkill
+    UnknownSkillError
         If the store holds no version of ``name``.
     pipeline.runtime.errors.DataError
         If a version is damaged (named with its file).
     """
     versions = store.versions(name)
     if not versions:
-        store.get(name)  # raises UnknownSkill, listing what the store holds
+        store.get(name)  # raises UnknownSkillError, listing what the store holds
     rows: list[HistoryRow] = []
     errors: dict[int, np.ndarray] = {}
     for k in versions:

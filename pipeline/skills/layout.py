@@ -299,12 +299,12 @@ def write_meta(tmp: Path, name: str, k: int, lineage: dict[str, Any], files: lis
     entries = {}
     for file in [*files, LINEAGE]:
         path = tmp / file
-        os.chmod(path, 0o444)
+        path.chmod(0o444)
         fsync(path)
         entries[file] = {"sha256": sha256(path), "size": path.stat().st_size}
     manifest = {"format": FORMAT, "name": name, "version": k, "files": entries}
     _replace(tmp / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-    os.chmod(tmp / MANIFEST, 0o444)
+    (tmp / MANIFEST).chmod(0o444)
     fsync_dir(tmp)
 
 
@@ -315,7 +315,7 @@ def _replace(path: Path, text: str) -> None:
         f.write(text)
         f.flush()
         os.fsync(f.fileno())
-    os.replace(part, path)
+    part.replace(path)
 
 
 def fsync(path: Path) -> None:

@@ -72,7 +72,7 @@ STORE_KEYS = ("name", "version", "parent")
 _OCCUPIED = (errno.EEXIST, errno.ENOTEMPTY, errno.ENOTDIR, errno.EISDIR)
 
 
-class UnknownSkill(ConfigError):
+class UnknownSkillError(ConfigError):
     """A name or version the store does not hold; the message lists what it holds."""
 
 
@@ -150,7 +150,7 @@ class SkillStore:
 
         Raises
         ------
-        UnknownSkill
+        UnknownSkillError
             For a name or version the store does not hold (or that was removed), listing what it holds.
         pipeline.runtime.errors.DataError
             For a damaged version, naming it and the file (see :func:`read_version`).
@@ -208,7 +208,7 @@ class SkillStore:
 
         Raises
         ------
-        UnknownSkill
+        UnknownSkillError
             If ``parent`` is not a version of ``name``.
         pipeline.runtime.errors.DataError
             If ``model``, ``network`` or ``scores`` is not what it should be (named).
@@ -230,7 +230,7 @@ class SkillStore:
         home.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=TMP_PREFIX, dir=home))
         try:
-            os.chmod(tmp, 0o777 & ~umask())  # mkdtemp makes 0700; a version is readable as the umask allows
+            tmp.chmod(0o777 & ~umask())  # mkdtemp makes 0700; a version is readable as the umask allows
             files = [put_model(model, tmp / MODEL)]
             if network is not None:
                 files.append(put_network(network, tmp / NETWORK))
@@ -240,7 +240,7 @@ class SkillStore:
             while True:
                 write_meta(tmp, name, k, {"name": name, "version": k, "parent": parent, **record}, files)
                 try:
-                    os.rename(tmp, home / f"v{k}")
+                    tmp.rename(home / f"v{k}")
                     break
                 except OSError as err:
                     if err.errno not in _OCCUPIED:
@@ -267,13 +267,13 @@ class SkillStore:
         dest.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}{TMP_PREFIX}", dir=dest.parent))
         try:
-            os.chmod(tmp, 0o777 & ~umask())
+            tmp.chmod(0o777 & ~umask())
             for file in [*source.files, MANIFEST]:
                 shutil.copyfile(source.directory / file, tmp / file)  # content only: the copy is writable
                 fsync(tmp / file)
             read_version(tmp, source.name, source.version)
             fsync_dir(tmp)
-            os.rename(tmp, dest)
+            tmp.rename(dest)
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
         return read_version(dest, source.name, source.version)
@@ -344,17 +344,17 @@ class SkillStore:
     def _next(self, name: str) -> int:
         return max(self._list(name).used, default=0) + 1
 
-    def _unknown(self, ref: SkillRef, what: str = "") -> UnknownSkill:
+    def _unknown(self, ref: SkillRef, what: str = "") -> UnknownSkillError:
         listing = self._list(ref.name)
         if not (listing.live or listing.removed):
             names = self.names()
             held = ", ".join(f"{n} ({_span(self.versions(n))})" for n in names) if names else "nothing"
             where = f"store {self.root}" if self.root.is_dir() else f"{self.root} (no store there yet)"
-            return UnknownSkill(f"no {what}skill {ref.name!r} in {where}: it holds {held}")
+            return UnknownSkillError(f"no {what}skill {ref.name!r} in {where}: it holds {held}")
         live = _span(sorted(listing.live)) if listing.live else "no version left"
         gone = f"; removed: {_span(sorted(listing.removed))}" if listing.removed else ""
         if ref.version is None:
-            return UnknownSkill(f"{what}{ref.name} has {live}{gone}")
+            return UnknownSkillError(f"{what}{ref.name} has {live}{gone}")
         if ref.version in listing.removed:
             try:
                 when = artifacts.load_json(listing.removed[ref.version] / REMOVED).get("removed", "?")
@@ -363,7 +363,7 @@ class SkillStore:
             state = f"was removed ({when})"
         else:
             state = "does not exist"
-        return UnknownSkill(f"{what}{ref} {state}: {ref.name} has {live}{gone}")
+        return UnknownSkillError(f"{what}{ref} {state}: {ref.name} has {live}{gone}")
 
 
 def _span(versions: list[int]) -> str:
@@ -380,7 +380,7 @@ __all__ = [
     "SkillStore",
     "SkillStoreWarning",
     "StoredVersion",
-    "UnknownSkill",
+    "UnknownSkillError",
     "check_name",
     "log_record",
     "parse_ref",

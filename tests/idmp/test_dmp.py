@@ -210,7 +210,7 @@ def test_a_prepared_rollout_is_the_rollout_bit_for_bit(scaling):
     dmp = DMP(12, scaling=scaling).fit(t, x)
     irregular = np.sort(np.concatenate([t[:150], t[150::3]]))
     for times in (t, irregular, 2.0 * t + 0.5):
-        args = dict(x0=x[0] + 0.01, g=x[-1] - 0.02, tau=1.7, xd0=np.array([0.1, -0.2]))
+        args = {"x0": x[0] + 0.01, "g": x[-1] - 0.02, "tau": 1.7, "xd0": np.array([0.1, -0.2])}
         plan = PreparedRollout(dmp, times, **args)
         assert plan.uniform == (times is not irregular)
         assert_array_equal(plan.positions(dmp.forcing(plan.s)), dmp.rollout(times, **args))

@@ -45,10 +45,7 @@ def naive_update(A, A_pinv, a):
     """The literal eq. (9) as found in public code: exact ``c != 0`` test, c^+ = pinv(c)."""
     d = A_pinv @ a
     c = a - A @ d
-    if np.any(c != 0):
-        bT = np.linalg.pinv(c)
-    else:
-        bT = np.linalg.solve(np.eye(a.shape[1]) + d.T @ d, d.T @ A_pinv)
+    bT = np.linalg.pinv(c) if np.any(c != 0) else np.linalg.solve(np.eye(a.shape[1]) + d.T @ d, d.T @ A_pinv)
     return np.vstack([A_pinv - d @ bT, bT]), c
 
 

@@ -29,7 +29,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from idmp import metrics as M
+from idmp import metrics as idmp_metrics
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts import rollouts, runs, scores
 from pipeline.contracts.rollouts import Method, Rollout
@@ -78,16 +78,16 @@ def _bars(
 def trajectory_metrics(y: np.ndarray, x: np.ndarray) -> dict[str, float]:
     """Errors of rollout ``y`` against target ``x`` (both (T, d), metres)."""
     return {
-        "mse_mm2": float(M.mse(y * MM, x * MM)),
-        "rmse_m": float(M.rmse(y, x)),
-        "max_dev_mm": float(M.max_deviation(y * MM, x * MM)),
-        "dtw_mm": float(M.dtw_distance(y * MM, x * MM)),
+        "mse_mm2": float(idmp_metrics.mse(y * MM, x * MM)),
+        "rmse_m": float(idmp_metrics.rmse(y, x)),
+        "max_dev_mm": float(idmp_metrics.max_deviation(y * MM, x * MM)),
+        "dtw_mm": float(idmp_metrics.dtw_distance(y * MM, x * MM)),
     }
 
 
 def rollout_rows(experiment: str, r: Rollout) -> list[Score]:
     values = trajectory_metrics(r.y, r.target)
-    values["jerk_m2_s5"] = float(M.jerk_cost(r.t, r.y))
+    values["jerk_m2_s5"] = float(idmp_metrics.jerk_cost(r.t, r.y))
     values["n_params"] = float(r.n_params)
     if r.grown:
         values["increments"] = float(r.increments)

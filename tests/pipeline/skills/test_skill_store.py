@@ -4,7 +4,6 @@ numbers never reused, two processes saving at once, and the history of a skill."
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import textwrap
 import time
@@ -22,7 +21,7 @@ from pipeline.skills.store import (
     SkillRef,
     SkillStore,
     SkillStoreWarning,
-    UnknownSkill,
+    UnknownSkillError,
     parse_ref,
     read_version,
 )
@@ -176,20 +175,22 @@ def test_version_numbers_are_never_reused(tmp_path: Path) -> None:
     assert store.save("s", model=sine_dmp(), lineage={}, parent=1).version == 3
     assert store.remove("s") == [1, 3]
     assert store.names() == [] and store.latest("s") is None
-    with pytest.raises(UnknownSkill, match=r"^s has no version left; removed: v1, v2, v3$"):
+    with pytest.raises(UnknownSkillError, match=r"^s has no version left; removed: v1, v2, v3$"):
         store.get("s")
     assert store.save("s", model=sine_dmp(), lineage={}, parent=None).version == 4
-    with pytest.raises(UnknownSkill, match=r"s@v2 was removed \(20\d\d-.*\): s has v4; removed: v1, v2, v3"):
+    with pytest.raises(
+        UnknownSkillError, match=r"s@v2 was removed \(20\d\d-.*\): s has v4; removed: v1, v2, v3"
+    ):
         store.get("s@v2")
     assert json.loads((tmp_path / "s" / "v2" / "removed.json").read_text())["files"]["model.npz"]["size"] > 0
 
 
 def test_a_parent_that_does_not_exist_is_refused(tmp_path: Path) -> None:
     store = SkillStore(tmp_path)
-    with pytest.raises(UnknownSkill, match="no parent skill 's'"):
+    with pytest.raises(UnknownSkillError, match="no parent skill 's'"):
         store.save("s", model=sine_dmp(), lineage={}, parent=1)
     store.save("s", model=sine_dmp(), lineage={}, parent=None)
-    with pytest.raises(UnknownSkill, match="parent s@v5 does not exist: s has v1"):
+    with pytest.raises(UnknownSkillError, match="parent s@v5 does not exist: s has v1"):
         store.save("s", model=sine_dmp(), lineage={}, parent=5)
     assert store.versions("s") == [1] and not store.unfinished("s")
 
@@ -215,14 +216,14 @@ def test_what_is_not_a_skill_is_refused_and_nothing_is_left(tmp_path: Path) -> N
 
 def test_unknown_names_and_versions_list_what_is_there(tmp_path: Path) -> None:
     store = SkillStore(tmp_path / "skills")
-    with pytest.raises(UnknownSkill, match="no store there yet"):
+    with pytest.raises(UnknownSkillError, match="no store there yet"):
         store.get("s")
     store.save("s", model=sine_dmp(), lineage={}, parent=None)
     store.save("t", model=sine_dmp(), lineage={}, parent=None)
     store.save("t", model=sine_dmp(), lineage={}, parent=1)
-    with pytest.raises(UnknownSkill, match=r"no skill 'u' in store .*: it holds s \(v1\), t \(v1, v2\)"):
+    with pytest.raises(UnknownSkillError, match=r"no skill 'u' in store .*: it holds s \(v1\), t \(v1, v2\)"):
         store.get("u")
-    with pytest.raises(UnknownSkill, match="t@v7 does not exist: t has v1, v2"):
+    with pytest.raises(UnknownSkillError, match="t@v7 does not exist: t has v1, v2"):
         store.get("t@v7")
     with pytest.raises(ConfigError, match="name one version"):
         store.get("t@v1", version=2)
@@ -230,7 +231,7 @@ def test_unknown_names_and_versions_list_what_is_there(tmp_path: Path) -> None:
 
 # -- damage ---------------------------------------------------------------------------------------------
 def _writable(path: Path) -> Path:
-    os.chmod(path, 0o644)
+    path.chmod(0o644)
     return path
 
 
@@ -273,7 +274,7 @@ def test_a_damaged_version_is_refused(tmp_path: Path, damage, message: str) -> N
 def test_a_version_moved_by_hand_is_refused(tmp_path: Path) -> None:
     store = SkillStore(tmp_path)
     store.save("s", model=sine_dmp(), lineage={}, parent=None)
-    os.rename(tmp_path / "s" / "v1", tmp_path / "s" / "v4")
+    (tmp_path / "s" / "v1").rename(tmp_path / "s" / "v4")
     with pytest.raises(DataError, match="manifest.json says it is s@v1, not s@v4"):
         store.get("s@v4")
 

@@ -125,7 +125,7 @@ def test_errors_are_one_line_and_exit_2(store_dir: Path) -> None:
 def test_a_damaged_version_is_named(tmp_path: Path) -> None:
     populated(tmp_path / "skills", tmp_path)
     model = tmp_path / "skills" / "sine" / "v2" / "model.npz"
-    os.chmod(model, 0o644)
+    model.chmod(0o644)
     data = bytearray(model.read_bytes())
     data[100] ^= 0xFF
     model.write_bytes(bytes(data))
