@@ -19,6 +19,7 @@ stages:
     - pipeline/datagen/make_data.py
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
+    - pipeline/geometry/paths.py
     - pipeline/logs/__init__.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
@@ -49,6 +50,8 @@ stages:
     - pipeline/contracts/__init__.py
     - pipeline/contracts/demos.py
     - pipeline/contracts/stage.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/paths.py
     - pipeline/logs/__init__.py
     - pipeline/logs/bags.py
     - pipeline/logs/cdr.py
@@ -89,7 +92,7 @@ stages:
     - idmp/dmp_plus.py
     - idmp/errors.py
     - idmp/greville.py
-    - idmp/idmp.py
+    - idmp/incremental.py
     - idmp/integrate.py
     - idmp/persistence.py
     - idmp/phase.py
@@ -102,6 +105,8 @@ stages:
     - pipeline/contracts/demos.py
     - pipeline/contracts/plan.py
     - pipeline/contracts/stage.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/paths.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
@@ -142,7 +147,7 @@ stages:
     - idmp/dmp_plus.py
     - idmp/errors.py
     - idmp/greville.py
-    - idmp/idmp.py
+    - idmp/incremental.py
     - idmp/integrate.py
     - idmp/persistence.py
     - idmp/phase.py
@@ -163,6 +168,7 @@ stages:
     - pipeline/figures/skill_history.py
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
+    - pipeline/geometry/paths.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
@@ -199,7 +205,7 @@ stages:
     - idmp/dmp_plus.py
     - idmp/errors.py
     - idmp/greville.py
-    - idmp/idmp.py
+    - idmp/incremental.py
     - idmp/integrate.py
     - idmp/persistence.py
     - idmp/phase.py
@@ -214,6 +220,8 @@ stages:
     - pipeline/contracts/plan.py
     - pipeline/contracts/rollouts.py
     - pipeline/contracts/stage.py
+    - pipeline/geometry/__init__.py
+    - pipeline/geometry/paths.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
@@ -258,7 +266,7 @@ stages:
     - idmp/dmp_plus.py
     - idmp/errors.py
     - idmp/greville.py
-    - idmp/idmp.py
+    - idmp/incremental.py
     - idmp/integrate.py
     - idmp/persistence.py
     - idmp/phase.py
@@ -277,6 +285,7 @@ stages:
     - pipeline/contracts/stage.py
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
+    - pipeline/geometry/paths.py
     - pipeline/logs/__init__.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
@@ -313,7 +322,7 @@ stages:
     - pipeline/sim/world.py
     - pipeline/stages/__init__.py
     - pipeline/stages/simulate/__init__.py
-    - pipeline/stages/simulate/views.py
+    - pipeline/stages/simulate/rerun_tab.py
     - pipeline/viz/__init__.py
     - pipeline/viz/recording.py
     params:
@@ -344,7 +353,7 @@ stages:
     - idmp/dmp_plus.py
     - idmp/errors.py
     - idmp/greville.py
-    - idmp/idmp.py
+    - idmp/incremental.py
     - idmp/integrate.py
     - idmp/metrics.py
     - idmp/persistence.py
@@ -365,6 +374,7 @@ stages:
     - pipeline/contracts/stage.py
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
+    - pipeline/geometry/paths.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
@@ -429,7 +439,7 @@ stages:
     - idmp/dmp_plus.py
     - idmp/errors.py
     - idmp/greville.py
-    - idmp/idmp.py
+    - idmp/incremental.py
     - idmp/integrate.py
     - idmp/persistence.py
     - idmp/phase.py

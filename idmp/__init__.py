@@ -10,7 +10,7 @@ from .basis import Placement
 from .dmp import DMP
 from .dmp_plus import DMPPlus, Solver
 from .errors import ParameterError
-from .idmp import IDMP
+from .incremental import IDMP
 from .persistence import load
 from .primitive import Primitive
 from .scaling import DegenerateGoalWarning, Scaling

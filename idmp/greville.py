@@ -189,8 +189,10 @@ def _svd_terms(
 def _cline_terms(
     d: np.ndarray, Vh: np.ndarray, r: int
 ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]:
-    """``(Vn, dVn, G)`` of :func:`_block_terms` from all ``k`` right singular vectors of :math:`c`,
-    ``r`` of which belong to singular values above the tolerance; ``None`` each if ``r = k``."""
+    """``(Vn, dVn, G)`` of :func:`_block_terms` from all ``k`` right singular vectors of :math:`c`.
+
+    ``r`` of them belong to singular values above the tolerance; ``None`` each if ``r = k``.
+    """
     k = Vh.shape[1]
     if r == k:  # full column rank: Q = 0
         return None, None, None
@@ -203,8 +205,9 @@ def _cline_terms(
 
 
 def _pinv_times(c: np.ndarray, Y: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, int]:
-    r"""``(c^+ Y, Vh, r)``: the truncated pseudo-inverse of ``c`` (N x k, ``k <= N``) applied to ``Y``,
-    by a QR of :math:`c` and the SVD of its :math:`k \times k` factor.
+    r"""``(c^+ Y, Vh, r)``: the truncated pseudo-inverse of ``c`` (N x k, ``k <= N``) applied to ``Y``.
+
+    By a QR of :math:`c` and the SVD of its :math:`k \times k` factor.
 
     With :math:`c = Q R` and :math:`R = U_R \Sigma V^H`, :math:`c = (Q U_R) \Sigma V^H` is the SVD
     of :math:`c`, so
@@ -467,8 +470,10 @@ class LstsqAppend:
         return W_new[:, 0] if vector else W_new
 
     def _solve(self, W: np.ndarray, Y: np.ndarray, a: np.ndarray) -> np.ndarray:
-        r""":meth:`solve` of 2-D, finite, double-precision arrays used as given (IDMP growth builds them);
-        :math:`c^+ Y` by a QR of :math:`c` (:func:`_pinv_times`) if ``k <= N``, else by its SVD."""
+        r""":meth:`solve` of 2-D, finite, double-precision arrays used as given (IDMP growth builds them).
+
+        :math:`c^+ Y` by a QR of :math:`c` (:func:`_pinv_times`) if ``k <= N``, else by its SVD.
+        """
         d, c, tol = _projection(self.A, self.A_pinv, a, self.rcond, self._A_norm)
         if a.shape[1] <= a.shape[0]:
             cY, Vh, r = _pinv_times(c, Y, tol)
@@ -486,13 +491,15 @@ class LstsqAppend:
 def solve_appended(
     lemma1: LstsqAppend, gamma: np.ndarray, upsilon: np.ndarray, delta_f: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The modification weights :math:`\\theta_C, \\theta_U` of eq. (24) (eq. (29): several right-hand
-    sides) by a Lemma 1 solver for :math:`\\Psi` made once per growth.
+    """The modification weights :math:`\\theta_C, \\theta_U` of eq. (24), by a Lemma 1 solver.
+
+    The solver, for :math:`\\Psi`, is made once per growth; eq. (29): several right-hand sides.
 
     Solves :math:`[\\Psi \\,|\\, -\\Upsilon] [\\theta_C; \\theta_U] = \\Delta f\\, \\Gamma / (1 - \\Gamma)`
     in the minimum-norm least-squares sense from :math:`\\Psi^+` and the current block :math:`\\Upsilon`
     (``upsilon``; ``delta_f`` holds one column per right-hand side). The arrays, made by the growth,
-    are used as given (2-D, finite, double precision: not checked)."""
+    are used as given (2-D, finite, double precision: not checked).
+    """
     Y = delta_f * (gamma / (1.0 - gamma))[:, None]
     W = lemma1._solve(lemma1.A_pinv @ Y, Y, -upsilon)
     n = lemma1.A.shape[1]

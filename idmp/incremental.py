@@ -55,7 +55,7 @@ def _single_threaded_blas():
     """``threadpool_limits(limits=1, user_api="blas")``, scanning the loaded libraries only once.
 
     Making a :class:`~threadpoolctl.ThreadpoolController` inspects every shared library of the
-    process (about 2 ms, as much as ten increments' Lemma 1 updates); the BLAS libraries it finds,
+    process (as long as several increments' Lemma 1 updates); the BLAS libraries it finds,
     numpy's and scipy's, are loaded by importing this package, so one scan serves every growth.
     """
     global _blas_controller
@@ -185,8 +185,11 @@ class IDMP:
         return self._grow(demos)
 
     def add_style(self, name: str, t, x, xd=None, xdd=None) -> IDMP:
-        """Add a style to a grown multi-style skill, its weights at every stored state from the same
-        nodes; the stored styles are left as they were (:func:`idmp.added_style.add_style`)."""
+        """Add a style to a grown multi-style skill.
+
+        Its weights at every stored state come from the same nodes; the stored styles are left as they
+        were (:func:`idmp.added_style.add_style`).
+        """
         return add_style(self, name, t, x, xd, xdd)
 
     def _grow(self, targets: dict[str, list[Demo]]) -> IDMP:
@@ -444,14 +447,14 @@ class IDMP:
             theta_U=theta_U,
             targets=np.array(self._targets).reshape(M, S, 3 * d + 1),
         )
-        settings = dict(
-            max_increments=self.max_increments,
-            tol=self.tol,
-            zeta=self.zeta,
-            feature_scale=self.feature_scale,
-            seed=self.seed,
-            rcond=self.rcond,
-        )
+        settings = {
+            "max_increments": self.max_increments,
+            "tol": self.tol,
+            "zeta": self.zeta,
+            "feature_scale": self.feature_scale,
+            "seed": self.seed,
+            "rcond": self.rcond,
+        }
         persistence.save(path, FORMAT, {"dmp": dmp_params, "idmp": settings, "styles": self.styles_}, arrays)
 
     @classmethod

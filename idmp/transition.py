@@ -18,7 +18,7 @@ the forcing term of eq. (22),
 .. math:: f^N = \\theta^T\\Psi + (1/\\Gamma - 1)\\left(\\theta_C^T \\Psi - \\theta_U^T \\Upsilon\\right),
 
 whose first term is the original skill, untouched. How :math:`\\theta_C, \\theta_U` are learnt is
-:mod:`idmp.idmp`'s business; a :class:`TransitionState` only evaluates, rolls out and saves.
+:mod:`idmp.incremental`'s business; a :class:`TransitionState` only evaluates, rolls out and saves.
 """
 
 from __future__ import annotations

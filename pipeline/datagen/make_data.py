@@ -29,6 +29,7 @@ from scipy.interpolate import PchipInterpolator
 from scipy.io import loadmat
 
 from pipeline.geometry.obstacle import OBSTACLE, ObstacleTask
+from pipeline.geometry.paths import minimum_jerk
 from pipeline.logs.haptic_log import HapticLog, Topics
 from pipeline.logs.writer import write_log
 from pipeline.runtime.cli import argument_parser
@@ -43,7 +44,6 @@ __all__ = [
     "letter_log",
     "obstacle_path",
     "obstacle_log",
-    "min_jerk",
     "Stroke",
     "Truth",
     "LETTERS",
@@ -68,13 +68,6 @@ N_OBSTACLE_DEMOS = 3
 def _seed(*parts: object) -> int:
     """A stable seed from names (``hash()`` of a str changes between interpreters)."""
     return zlib.crc32("/".join(map(str, parts)).encode())
-
-
-def min_jerk(u: np.ndarray) -> np.ndarray:
-    """Minimum-jerk profile ``10u^3 - 15u^4 + 6u^5`` on ``u in [0, 1]`` (zero end velocity and
-    acceleration)."""
-    u = np.clip(u, 0.0, 1.0)
-    return u**3 * (10 - 15 * u + 6 * u**2)
 
 
 @dataclass
@@ -115,7 +108,7 @@ def _timed(points: np.ndarray, duration: float, rate: float) -> Stroke:
     dense, s = _path_through(points)
     n = int(round(duration * rate))
     t = np.arange(n + 1) / rate
-    s_t = s[-1] * min_jerk(np.arange(n + 1) / n)  # the last sample lands exactly on the goal
+    s_t = s[-1] * minimum_jerk(np.arange(n + 1) / n)  # the last sample lands exactly on the goal
     x = np.column_stack([np.interp(s_t, s, dense[:, j]) for j in range(dense.shape[1])])
     return Stroke(t, x)
 
@@ -140,8 +133,8 @@ def _transit(
 ) -> np.ndarray:
     """Pen up between demonstrations: minimum-jerk line from a to b with a lift of ``lift`` in z."""
     u = np.arange(1, int(round(duration / dt))) * dt / duration
-    x = a + (b - a) * min_jerk(u)[:, None]
-    x[:, 2] += lift * np.sin(np.pi * min_jerk(u))
+    x = a + (b - a) * minimum_jerk(u)[:, None]
+    x[:, 2] += lift * np.sin(np.pi * minimum_jerk(u))
     return x
 
 

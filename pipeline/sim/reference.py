@@ -9,13 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipeline.geometry.paths import minimum_jerk
 from pipeline.sim.scenes import OBSTACLE_X, START, TARGETS, obstacle_top
-
-
-def minimum_jerk(t: np.ndarray) -> np.ndarray:
-    """Phase ``s(t)`` in [0, 1] of a minimum-jerk profile over ``t`` (normalised to its span)."""
-    u = (t - t[0]) / (t[-1] - t[0])
-    return 10 * u**3 - 15 * u**4 + 6 * u**5
 
 
 def letter_like(
@@ -23,7 +18,7 @@ def letter_like(
 ) -> tuple[np.ndarray, np.ndarray]:
     """A cursive, looping stroke of ``loops`` loops on the plane ``z = 0``; returns ``(t, x)``."""
     t = np.arange(0.0, duration + dt / 2, dt)
-    s = minimum_jerk(t)
+    s = minimum_jerk((t - t[0]) / (t[-1] - t[0]))
     w = 2 * np.pi * loops * s
     x = size * (s + 0.25 * np.sin(w) + skew * 0.1 * np.sin(0.5 * w))
     y = size * 0.35 * (1 - np.cos(w)) + size * 0.2 * s
@@ -39,7 +34,7 @@ def obstacle_like(
 ) -> tuple[np.ndarray, np.ndarray]:
     """From the start over the obstacle to ``target``; the path clears the lip by ``clearance``."""
     t = np.arange(0.0, duration + dt / 2, dt)
-    s = minimum_jerk(t)
+    s = minimum_jerk((t - t[0]) / (t[-1] - t[0]))
     x0, g = np.asarray(START), np.asarray(target)
     x = x0 + s[:, None] * (g - x0)
     # sin^2 bump: its value over the obstacle's x-range is at least min over that range

@@ -27,6 +27,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from scipy.spatial.transform import Rotation
 
+from pipeline.geometry.paths import as3d
 from pipeline.runtime import artifacts
 
 log = logging.getLogger(__name__)
@@ -41,7 +42,7 @@ APP_ID = "idmp"
 #: One colour per controller (:class:`pipeline.contracts.runs.Controller`) and per trajectory method
 #: (:class:`pipeline.contracts.rollouts.Method`), the same in every tab (RGB).  Keyed by their values,
 #: not imported, so the stages that only draw keep their code (and cache key) free of the controllers';
-#: tests/test_recording_views.py checks every member has its colour.
+#: tests/pipeline/viz/test_recording_views.py checks every member has its colour.
 COLOURS: dict[str, tuple[int, int, int]] = {
     "pd": (31, 119, 180),
     "computed_torque": (255, 127, 14),
@@ -151,16 +152,6 @@ def spatial3d_per_group(
     if len(groups) <= 1:
         return spatial3d(root, name, [p for paths in groups.values() for p in paths])
     return rrb.Tabs(*[spatial3d(f"{root}/{g}", g, paths) for g, paths in groups.items()], name=name)
-
-
-def as3d(x: np.ndarray) -> np.ndarray:
-    """Positions as (T, 3): planar skills (LASA, letters) are drawn in the z = 0 plane."""
-    x = np.asarray(x, dtype=float)
-    if x.ndim == 1:
-        x = x[:, None]
-    if x.shape[1] >= 3:
-        return x[:, :3]
-    return np.hstack([x, np.zeros((x.shape[0], 3 - x.shape[1]))])
 
 
 #: The viewer's budget of points per drawn trajectory: longer ones are decimated evenly (the last point

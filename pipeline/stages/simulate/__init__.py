@@ -44,6 +44,7 @@ from pipeline.contracts.rollouts import Method
 from pipeline.contracts.runs import Controller, RunEntry, library_kind, target_case
 from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.geometry.obstacle import OBSTACLE
+from pipeline.geometry.paths import as3d
 from pipeline.processing.models import generalise, rollout_to
 from pipeline.runtime import artifacts
 from pipeline.runtime.errors import DataError
@@ -54,7 +55,7 @@ from pipeline.sim.phantom_kinematics import UnreachableError
 from pipeline.sim.placement import Anchor
 from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
 from pipeline.sim.world import CommandedPlan, commanded_plan
-from pipeline.stages.simulate import views as sim_views
+from pipeline.stages.simulate import rerun_tab as sim_views
 
 log = logging.getLogger(__name__)
 #: What a run's ``previous`` names when its network came from the store (not from a run of this one).
@@ -78,11 +79,6 @@ class Trajectory:
     goal: np.ndarray
     n_blocks: int | None
     target_index: int | None = None
-
-
-def _as3d(x: np.ndarray) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
-    return x if x.shape[1] == 3 else np.hstack([x, np.zeros((len(x), 3 - x.shape[1]))])
 
 
 def select_cases(trajs: list[Trajectory], cases: list[str] | None) -> tuple[list[Trajectory], list[str]]:
@@ -128,12 +124,12 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
 
     def generalised(case: str, model: Any, t: np.ndarray, x: np.ndarray, h: int | None) -> list[Trajectory]:
         if not by_targets:
-            y = _as3d(rollout_to(model, t, x))
+            y = as3d(rollout_to(model, t, x))
             return [Trajectory(case, case, t, y, y[-1].copy(), h)]
         targets = OBSTACLE.targets()
         plans = generalise(model, t, x[0], targets)
         return [
-            Trajectory(target_case(case, k), case, t, _as3d(y), np.asarray(g, dtype=float), h, k)
+            Trajectory(target_case(case, k), case, t, as3d(y), np.asarray(g, dtype=float), h, k)
             for k, (y, g) in enumerate(zip(plans, targets))
         ]
 
@@ -158,9 +154,9 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
         h = height(task.case, task.n_blocks)
         if by_targets:
             skill = models.load_model(ctx.input("grow_idmp"), task.case)
-            out += generalised(task.case, skill, r.t, _as3d(r.target), h)
+            out += generalised(task.case, skill, r.t, as3d(r.target), h)
         else:
-            y = _as3d(r.y)
+            y = as3d(r.y)
             out.append(Trajectory(task.case, task.case, r.t, y, y[-1].copy(), h))
     if sim.anchor is Anchor.goal:  # each skill's task frame moved to its goal (recordings in a device frame)
         out = [dataclasses.replace(tr, x=tr.x - tr.goal, goal=np.zeros(3)) for tr in out]
@@ -420,10 +416,10 @@ def run(ctx: StageContext) -> list[Path]:
 
 
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
-    """``/sim/<case>/...``: every executed run (:func:`pipeline.stages.simulate.views.record`)."""
+    """``/sim/<case>/...``: every executed run (:func:`pipeline.stages.simulate.rerun_tab.record`)."""
     sim_views.record(rec, stage_dir, cfg.sim, ROOT)
 
 
 def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
-    """One sub-tab per executed trajectory (:func:`pipeline.stages.simulate.views.views`)."""
+    """One sub-tab per executed trajectory (:func:`pipeline.stages.simulate.rerun_tab.views`)."""
     return sim_views.views(stage_dir, cfg.sim, ROOT)

@@ -31,7 +31,16 @@ from pipeline.viz.recording import (
 if TYPE_CHECKING:  # annotations only: the schema is not the stage's code (its cache key)
     from pipeline.config import SimConfig
 
-__all__ = ["ENVELOPE_RGB", "SERIES_UNITS", "record_every", "joint_entity", "log_obstacle", "record", "views"]
+__all__ = [
+    "ENVELOPE_RGB",
+    "SERIES_UNITS",
+    "case_entity",
+    "joint_entity",
+    "log_obstacle",
+    "record",
+    "record_every",
+    "views",
+]
 
 
 #: The time-series views of a case: entity name under ``/sim/<case>`` -> view title (one unit each).
@@ -51,7 +60,15 @@ def record_every(sim: SimConfig) -> int:
     return max(1, int(round(1.0 / (sim.dt * sim.record_hz))))
 
 
+def case_entity(stage_root: str, case: str) -> str:
+    """``<stage root>/<case>``: the entity under which everything of one executed trajectory is drawn
+    (its plan, each controller's path, and the time series named by :func:`joint_entity` and
+    :data:`SERIES_UNITS`)."""
+    return f"{stage_root}/{case}"
+
+
 def joint_entity(j: int) -> str:
+    """The entity, under a case's, of joint ``j``'s tracking error against its envelope (rad)."""
     return f"joint{j}_error_rad"
 
 
@@ -138,7 +155,7 @@ def record(rec: rr.RecordingStream, stage_dir: Path, sim: SimConfig, stage_root:
     entries = runs.load_summary(stage_dir)[1]
     _log_networks(rec, entries, stage_root)
     for case in dict.fromkeys(e.case for e in entries):
-        root = f"{stage_root}/{case}"
+        root = case_entity(stage_root, case)
         of_case = [e for e in entries if e.case == case]
         loaded = [(e, runs.load_view(stage_dir / e.file, every)) for e in of_case]
         plan = loaded[0][1]["x_plan"]
@@ -198,7 +215,7 @@ def views(stage_dir: Path, sim: SimConfig, stage_root: str) -> rrb.Container | r
     obstacle = {e.case for e in entries if e.n_blocks}
     tabs = []
     for case in cases:
-        root = f"{stage_root}/{case}"
+        root = case_entity(stage_root, case)
         first = runs.load_view(stage_dir / next(e.file for e in entries if e.case == case), every)
         plan = first["x_plan"]
         eye = None

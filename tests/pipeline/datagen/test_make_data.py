@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from pipeline.datagen import make_data as demos
+from pipeline.datagen import make_data
 from pipeline.geometry.obstacle import OBSTACLE, obstacle_boxes
 from pipeline.logs.reader import read_log
 from pipeline.processing.preprocess import AlignParams, align
@@ -19,7 +19,7 @@ DATA = REPO / "data"
 @pytest.fixture(scope="module")
 def made(tmp_path_factory):
     a, b = tmp_path_factory.mktemp("a"), tmp_path_factory.mktemp("b")
-    return a, demos.make_all(a, lasa=["Angle"]), b, demos.make_all(b, lasa=["Angle"])
+    return a, make_data.make_all(a, lasa=["Angle"]), b, make_data.make_all(b, lasa=["Angle"])
 
 
 def test_make_all_is_byte_for_byte_deterministic(made):
@@ -46,7 +46,7 @@ def test_committed_data_is_complete_and_small():
     if not DATA.is_dir():
         pytest.skip("data/ not generated")
     assert len(list((DATA / "lasa").glob("*.mcap"))) == 30
-    assert {p.stem for p in (DATA / "letters").glob("*.mcap")} == set(demos.LETTERS) | {"A"}
+    assert {p.stem for p in (DATA / "letters").glob("*.mcap")} == set(make_data.LETTERS) | {"A"}
     assert sorted(p.name for p in (DATA / "obstacle").glob("*.mcap")) == [
         f"blocks_{h}.mcap" for h in (1, 2, 3)
     ]
@@ -64,7 +64,7 @@ def test_lasa_log_is_a_device_log(made):
     dt = np.diff(log.t)
     assert np.sum(dt == 0) == 2  # the duplicated stamps
     assert 1 <= np.sum(dt > 1.5 * np.median(dt)) <= 3  # the dropped samples
-    _, strokes = demos.lasa_demos("Angle")
+    _, strokes = make_data.lasa_demos("Angle")
     d = segment(log, min_samples=500)
     assert [len(x.t) for x in d] > [len(s.t) for s in strokes]
 
@@ -80,28 +80,28 @@ def test_json_example_reads_like_the_cdr_log(made):
 
 def test_letters_share_start_and_goal(made):
     a, _, _, _ = made
-    for letter in demos.LETTERS:
-        via = demos.letter_path(letter)
-        assert_allclose(via[0], demos.LETTER_START, atol=1e-12)
-        assert_allclose(via[-1], demos.LETTER_GOAL, atol=1e-12)
+    for letter in make_data.LETTERS:
+        via = make_data.letter_path(letter)
+        assert_allclose(via[0], make_data.LETTER_START, atol=1e-12)
+        assert_allclose(via[-1], make_data.LETTER_GOAL, atol=1e-12)
         assert 0.03 <= np.ptp(via[:, 1]) <= 0.045  # ~3.5 cm tall (the end shift adds a little)
         log = read_log(a / "letters" / f"{letter}.mcap")
         ds = segment(log, min_samples=500)
-        assert len(ds) == demos.N_LETTER_DEMOS
+        assert len(ds) == make_data.N_LETTER_DEMOS
         for d in ds:
             al = align(d, AlignParams())
-            assert_allclose(al.x[0], demos.LETTER_START, atol=1e-3)
-            assert_allclose(al.x[-1], demos.LETTER_GOAL, atol=1e-3)
+            assert_allclose(al.x[0], make_data.LETTER_START, atol=1e-3)
+            assert_allclose(al.x[-1], make_data.LETTER_GOAL, atol=1e-3)
             assert 1.0 < al.report["duration_s"] < 6.0
-    assert 0.03 <= np.ptp(demos.letter_path("A")[:, 1]) <= 0.04
+    assert 0.03 <= np.ptp(make_data.letter_path("A")[:, 1]) <= 0.04
 
 
 def test_obstacle_demonstrations_clear_the_obstacle():
     for h in OBSTACLE.heights:
-        log, truths = demos.obstacle_log(h)
+        log, truths = make_data.obstacle_log(h)
         top = OBSTACLE.top(h)
         assert obstacle_boxes(h)[-1].hi[2] == pytest.approx(top)
-        assert len(segment(log, min_samples=500)) == demos.N_OBSTACLE_DEMOS
+        assert len(segment(log, min_samples=500)) == make_data.N_OBSTACLE_DEMOS
         for tr in truths:
             x = tr.stroke.x
             assert_allclose(x[0], OBSTACLE.start, atol=1e-12)
@@ -126,10 +126,3 @@ def test_obstacle_geometry():
     assert_allclose(OBSTACLE.central_target, [0.12, 0, 0])
     with pytest.raises(ValueError):
         obstacle_boxes(0)
-
-
-def test_min_jerk():
-    u = np.linspace(0, 1, 101)
-    s = demos.min_jerk(u)
-    assert s[0] == 0 and s[-1] == 1 and np.all(np.diff(s) >= 0)
-    assert_allclose(np.gradient(s, u)[[0, -1]], 0, atol=2e-3)

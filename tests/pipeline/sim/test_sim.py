@@ -12,6 +12,7 @@ import pipeline.sim.loop_kernel as loop_kernel
 from idmp.control import ComputedTorqueController, Envelope, IncrementalNNController, PDController
 from idmp.control._jit import HAVE_NUMBA
 from idmp.control.kernels import CompiledLaw, LawKind
+from pipeline.geometry.paths import minimum_jerk
 from pipeline.sim import (
     Arm,
     ArmGeometry,
@@ -27,7 +28,7 @@ from pipeline.sim import (
     nominal_model,
 )
 from pipeline.sim.plan_cache import PlanTermsCache
-from pipeline.sim.reference import letter_like, minimum_jerk, obstacle_like
+from pipeline.sim.reference import letter_like, obstacle_like
 from pipeline.sim.replay import replay
 
 GEOM = ArmGeometry.from_urdf()
@@ -69,30 +70,30 @@ def test_urdf_loads_with_published_link_lengths(client):
 
 # Cavusoglu & Feygin 2001, the PHANToM 1.5's parameters (SI), with the two long-axis moments raised
 # to the triangle inequality as phantom.urdf documents (be: 0.591e-4 -> 1.04e-4, df: 0.629e-4 -> 0.87e-4)
-CAVUSOGLU = dict(
-    ma=0.0202,
-    Iaxx=0.4864e-4,
-    Iayy=0.001843e-4,
-    Iazz=0.4864e-4,
-    mc=0.0249,
-    Icxx=0.959e-4,
-    Icyy=0.959e-4,
-    Iczz=0.0051e-4,
-    mbe=0.2359,
-    Ibexx=11.09e-4,
-    Ibeyy=10.06e-4,
-    Ibezz=1.04e-4,
-    mdf=0.1906,
-    Idfxx=7.11e-4,
-    Idfyy=0.87e-4,
-    Idfzz=6.246e-4,
-    Ibaseyy=11.87e-4,
-    l1=0.215,
-    l2=0.170,
-    l3=0.0325,
-    l5=-0.0368,
-    l6=0.0527,
-)
+CAVUSOGLU = {
+    "ma": 0.0202,
+    "Iaxx": 0.4864e-4,
+    "Iayy": 0.001843e-4,
+    "Iazz": 0.4864e-4,
+    "mc": 0.0249,
+    "Icxx": 0.959e-4,
+    "Icyy": 0.959e-4,
+    "Iczz": 0.0051e-4,
+    "mbe": 0.2359,
+    "Ibexx": 11.09e-4,
+    "Ibeyy": 10.06e-4,
+    "Ibezz": 1.04e-4,
+    "mdf": 0.1906,
+    "Idfxx": 7.11e-4,
+    "Idfyy": 0.87e-4,
+    "Idfzz": 6.246e-4,
+    "Ibaseyy": 11.87e-4,
+    "l1": 0.215,
+    "l2": 0.170,
+    "l3": 0.0325,
+    "l5": -0.0368,
+    "l6": 0.0527,
+}
 
 
 def _cavusoglu_M_G(theta, g=9.81):
@@ -363,7 +364,7 @@ def test_plan_terms_are_the_per_sample_terms_bit_for_bit():
 def _reach(duration=1.5):
     """A short reach on the table (the pen lifts by 1 cm on the way)."""
     t = np.arange(0.0, duration + 5e-4, 1e-3)
-    s = minimum_jerk(t)
+    s = minimum_jerk(t / t[-1])
     x = np.stack([0.03 * s, 0.01 * s, 0.01 * np.sin(np.pi * s) ** 2], 1)
     return t, x
 
@@ -421,7 +422,7 @@ def test_obstacle_clearance_and_collisions():
     # straight along the table: through the cubes
     t, x = obstacle_like(1, duration=2.0, dt=2e-3, clearance=0.0)
     x = x.copy()
-    x[:, 2] = 0.005 * np.sin(np.pi * minimum_jerk(t)) ** 2
+    x[:, 2] = 0.005 * np.sin(np.pi * minimum_jerk(t / t[-1])) ** 2
     r = execute(t, x, scene=ObstacleScene(n_blocks=1), controller=PDController(), progress=False)
     assert r.collisions > 0 and r.min_clearance <= 0.0
 

@@ -7,7 +7,6 @@ import shutil
 import subprocess
 from pathlib import Path
 
-import numpy as np
 import pytest
 import rerun.chunk as rrc
 
@@ -111,9 +110,3 @@ def test_two_runs_give_equal_recordings(finished_run: Path, pipeline: Pipeline) 
         env=env(),
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-
-
-def test_log_helpers_pad_planar_positions() -> None:
-    from pipeline.viz.recording import as3d
-
-    assert as3d(np.ones((5, 2))).shape == (5, 3) and np.all(as3d(np.ones((5, 2)))[:, 2] == 0)
