@@ -49,7 +49,8 @@ def write_bag(root: Path, seconds: float, rate: float) -> tuple[Path, np.ndarray
     path = root / "bench_bag"
     with Rosbag2Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
         conn = w.add_connection(TOPIC, POSE_STAMPED, typestore=store)
-        # The fast encoder's bytes are rosbags' and mcap-ros2-support's own (tests/test_logs_bags.py).
+        # The fast encoder's bytes are rosbags' and mcap-ros2-support's own
+        # (tests/pipeline/logs/test_bags.py).
         for s, data in zip(stamps, encode_pose_cdr(stamps, pos, "phantom_base")):
             w.write(conn, int(s), data)
     return path, pos

@@ -32,7 +32,7 @@ CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 def main(cfg: DictConfig) -> None:
     """Run the configured stages (Hydra composes ``cfg`` from ``conf/`` and the command line)."""
     # Imported here, not at the top: in a sweep with a parallel launcher this process only composes
-    # and dispatches the variants, and the application's imports (~1 s) are its workers' to pay.
+    # and dispatches the variants, and the application's imports are its workers' to pay.
     from pipeline import app
 
     app.main(cfg)

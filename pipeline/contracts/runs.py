@@ -146,8 +146,8 @@ def save_run(path: Path, arrays: Mapping[str, np.ndarray], flags: Mapping[str, i
     payload = {k: np.ascontiguousarray(v) if np.ndim(v) else np.asarray(v) for k, v in arrays.items()}
     payload["flags"] = np.array([int(flags[f]) for f in FLAGS], dtype=np.int64)
     payload["flag_names"] = np.array(FLAGS)
-    # Uncompressed: a run's float arrays shrink by a fifth under zlib, which costs ~20 ms a run to write
-    # and again to read -- seconds of accuracy's 310 runs, for 60 MB of disk.
+    # Uncompressed: a run's float arrays shrink only by a fifth under zlib, for the time of compressing
+    # on every write and decompressing on every read (docs/performance.md).
     return artifacts.write_with(path, lambda tmp: np.savez(tmp, **payload))
 
 

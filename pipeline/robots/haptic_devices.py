@@ -65,7 +65,8 @@ What has been checked, and how
   samples the model reproduces the position with a median error of 2.7e-6 mm (float32 joint angles),
   99th percentile 0.09 mm, max 0.21 mm (while moving fast; presumably the publisher reading the servo
   thread's state unlocked).  Fitting the lengths gives 133.3496 and 133.3501 mm; :math:`c` is the
-  fitted value, rounded.  48 samples, evenly spaced over the motion, are in ``tests/test_kinematics.py``.
+  fitted value, rounded.  48 samples, evenly spaced over the motion, are in
+  ``tests/pipeline/robots/test_haptic_devices.py``.
 * **The closed form against the URDF.** ``phantom_omni_urdf`` is the same closed form with the URDF's
   numbers.  Over random joints it equals a double-precision chain of the URDF's own joint transforms
   (in the test) to 1e-15 (gimbal centre = ``tip`` link, and the ``tip`` frame; the ``stylus`` frame to

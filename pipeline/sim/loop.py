@@ -124,7 +124,8 @@ def _pybullet_model(model) -> RigidBodyModel | None:
     the loop can make itself.  ``None`` for anything else (the loop calls ``torque``).
 
     The kernels' folds are checked to be numpy's bit for bit for a closure map of :data:`TREE_JOINTS`
-    rows with entries 0 and +-1 (exact products; ``tests/test_sim.py``), so only such a map is fused.
+    rows with entries 0 and +-1 (exact products; ``tests/pipeline/sim/test_sim.py``), so only such a map is
+    fused.
     """
     if isinstance(model, PlanTermsCache) and type(model).inverse_dynamics is PlanTermsCache.inverse_dynamics:
         model = model.model

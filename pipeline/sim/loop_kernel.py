@@ -22,7 +22,7 @@ pybullet call, between steps 2 and 3: its step is two kernels around that call. 
 takes; the second (:func:`fused_fold`) folds the call's tree torques, ``S^T tau_tree - tau^_e``, and
 does steps 3-5.  As :meth:`~pipeline.sim.arm.RigidBodyModel.inverse_dynamics` forms them, bit for bit:
 each product with ``S`` is summed onto ``0.0`` in index order, the order numpy's matrix-vector
-products (BLAS) give for this arm's ``S`` (entries 0 and +-1; checked in ``tests/test_sim.py``).
+products (BLAS) give for this arm's ``S`` (entries 0 and +-1; checked in ``tests/pipeline/sim/test_sim.py``).
 
 numba unboxes every array argument on every call (~50 ns each), so a step takes four arrays whatever
 the law (:func:`pack_run`): one float table with a row per step (the run table of :func:`run_table`,
@@ -313,7 +313,7 @@ def _ct_fold_step(k, t0, t1, t2, t3, t4, F, V):
 
 
 #: The fused step of each :class:`~idmp.control.kernels.CompiledLaw` kind (computed torque's first
-#: half); compiled once per process (~0.5 s), not cached on disk, since they call the laws of another
+#: half); compiled once per process, not cached on disk, since they call the laws of another
 #: module (see ``maybe_njit``).
 STEPS = {
     kind: maybe_njit(fn, error_model="numpy", cache=False)

@@ -15,7 +15,7 @@ i.e. a two-link planar arm whose second link has length ``L = hypot(l2, lp)`` an
 PHANTOM is held).  The parallelogram that drives the real elbow (the URDF's passive crank and link,
 see :mod:`pipeline.sim.structure`) changes the dynamics, not this geometry: the forearm hangs from
 the upper arm's end.  All numbers come from the URDF, so the kinematics cannot drift from the model that
-pybullet simulates; ``tests/test_sim.py`` checks both against each other.
+pybullet simulates; ``tests/pipeline/sim/test_sim.py`` checks both against each other.
 
 A desired joint trajectory follows from a Cartesian plan ``x(t)`` through the Jacobian:
 ``q_d' = J^{-1} x'`` and ``q_d'' = J^{-1} (x'' - J' q_d')``.

@@ -3,7 +3,8 @@
 The cost of the physics alone for the motion a run made: the same arm (loop closed by its gear
 constraints, dry friction in its joint motors) in the same scene, started in the same state and
 commanded the same torques, with no state read, no contact query and no controller.  pybullet is
-deterministic, so the replay retraces the run's joint trajectory bit for bit (``tests/test_sim.py``);
+deterministic, so the replay retraces the run's joint trajectory bit for bit
+(``tests/pipeline/sim/test_sim.py``);
 ``bench/bench_sim.py`` sets the loop's real-time factor against this one.
 """
 

@@ -79,9 +79,9 @@ def commanded_plan(
     return CommandedPlan(tt, x_task, x_cmd, q_d, qd_d, qdd_d)
 
 
-#: Emptied clients of this process, for the next world: connecting a DIRECT client costs ~11 ms (a
-#: tenth of a run's loop), emptying one with ``resetSimulation`` under 1 ms, and a world built in an
-#: emptied client steps exactly as one built in a new client (tests/test_sim.py).
+#: Emptied clients of this process, for the next world: connecting a DIRECT client costs about ten times
+#: as much as emptying one with ``resetSimulation``, and a world built in an emptied client steps exactly
+#: as one built in a new client (tests/pipeline/sim/test_sim.py).
 _SPARE_CLIENTS: list[int] = []
 #: Emptied clients kept at most (one per world open at a time; a run opens one).
 MAX_SPARE_CLIENTS = 2

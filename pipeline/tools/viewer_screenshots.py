@@ -12,7 +12,8 @@ the time panel collapsed; the time cursor stands at the end of the timeline the 
 first pass plays at a million times real time), so every sample is drawn.  A tab counts as loaded when
 the viewer has reported its data source finished and two successive screenshots are identical.
 
-:func:`blank_reason` is the check the command and ``tests/test_viewer_screenshots.py`` apply: a tab with
+:func:`blank_reason` is the check the command and ``tests/pipeline/tools/test_viewer_screenshots.py`` apply:
+a tab with
 (almost) no coloured pixel and little ink below its tab bar is blank.
 """
 
@@ -279,7 +280,8 @@ def blank_reason(png: Path, min_colourful: float = 0.001, min_ink: float = 0.02)
     Not blank: at least ``min_colourful`` of its pixels are coloured (channels apart by over 60: data,
     which is drawn in colour, where the viewer's own axes, grids and labels are grey), or, for text,
     at least ``min_ink`` of them differ (by over 24 in a channel) from its most common colour.  The
-    views of a recording without data reach neither (at most 0.8 % ink: ``tests/test_viewer_screenshots.py``);
+    views of a recording without data reach neither (at most 0.8 % ink:
+    ``tests/pipeline/tools/test_viewer_screenshots.py``);
     a sweep's summary of two small tables, 2.96 %.
     """
     area = content(png).reshape(-1, 3).astype(int)

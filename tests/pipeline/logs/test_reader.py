@@ -1,5 +1,5 @@
 """read_log (pipeline.logs.reader): CDR round trips, topics missing, unknown schemas and encodings (the
-file lists are tests/test_logs_sources.py)."""
+file lists are tests/pipeline/logs/test_sources.py)."""
 
 from __future__ import annotations
 

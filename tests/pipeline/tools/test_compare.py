@@ -76,7 +76,7 @@ def test_clean_errors(tmp_path: Path, sweep: Path, capsys: pytest.CaptureFixture
 
 def test_writes_a_recording_with_every_variant(sweep: Path) -> None:
     """Without rollouts (a synthetic sweep) compare.rrd still holds every variant's score bars, named
-    by its swept overrides (tests/test_compare_recording.py reads one of a real sweep)."""
+    by its swept overrides (tests/pipeline/viz/test_compare_recording.py reads one of a real sweep)."""
     files = compare.compare(sweep, "mse_mm2")
     entities = {c.entity_path for c in rrc.RrdReader(files["rrd"]).stream().collect().stream()}
     for kernels in (5, 20):
