@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from pipeline.contracts import blends, models, scores
 from pipeline.contracts import plan as plan_contract
 from pipeline.registry import NAMES as STAGE_NAMES
 from pipeline.runtime.rundir import MissingInputError
@@ -33,14 +34,15 @@ SIM_METRICS = {
 
 
 def _scores(run_dir: Path) -> list[dict[str, str]]:
-    with open(run_dir / "scores.csv", newline="") as f:
+    with open(run_dir / scores.SCORES, newline="") as f:
         reader = csv.DictReader(f)
         assert reader.fieldnames == ["experiment", "case", "method", "metric", "value"]
         return list(reader)
 
 
-def test_stage_all_writes_scores_metrics_and_every_stage(finished_run: Path) -> None:
+def test_stage_all_scores_the_quick_cases_with_every_method_and_metric(finished_run: Path) -> None:
     rows = _scores(finished_run)
+    assert {r["experiment"] for r in rows} == {"quick"}
     assert {r["case"] for r in rows} == {"Angle", "A"}
     # the quick default executes Angle with pd and incremental_nn (stage simulate)
     assert {r["method"] for r in rows} == {
@@ -51,24 +53,42 @@ def test_stage_all_writes_scores_metrics_and_every_stage(finished_run: Path) -> 
         "pd",
         "incremental_nn",
     }
-    assert {r["experiment"] for r in rows} == {"quick"}
     assert METRICS <= {r["metric"] for r in rows}
     assert SIM_METRICS <= {r["metric"] for r in rows if r["method"] == "pd"}
-    assert not any(r["metric"].endswith("fit_s") for r in rows)  # wall times are in score/timings.json
-    timings = json.loads((finished_run / "score" / "timings.json").read_text())
+
+
+def test_every_score_is_finite(finished_run: Path) -> None:
+    assert all(math.isfinite(float(r["value"])) for r in _scores(finished_run))
+
+
+def test_wall_times_are_in_timings_json_not_in_scores(finished_run: Path) -> None:
+    assert not any(r["metric"].endswith("fit_s") for r in _scores(finished_run))
+    timings = json.loads((finished_run / "score" / scores.TIMINGS).read_text())
     assert "Angle/idmp" in timings["fit_s"] and "Angle/pd" in timings["simulate"]
-    assert all(math.isfinite(float(r["value"])) for r in rows)
+
+
+def test_idmp_grows_the_configured_increments(finished_run: Path) -> None:
+    rows = _scores(finished_run)
     increments = {
-        r["case"]: float(r["value"]) for r in rows if r["method"] == "idmp" and r["metric"] == "increments"
+        r["case"]: float(r["value"]) for r in rows if (r["method"], r["metric"]) == ("idmp", "increments")
     }
     assert increments == {"Angle": 3.0, "A": 3.0}
-    metrics = json.loads((finished_run / "metrics.json").read_text())
+
+
+def test_metrics_json_holds_numbers_for_dvc(finished_run: Path) -> None:
+    metrics = json.loads((finished_run / scores.METRICS).read_text())
     assert all(isinstance(v, (int, float)) for v in metrics.values())
     assert metrics["idmp/increments"] == 3.0
+
+
+def test_every_stage_is_complete_and_logged_once(finished_run: Path) -> None:
     for stage in STAGE_NAMES:
         assert (finished_run / stage / "done.json").exists(), stage
-    assert (finished_run / "recording.rrd").stat().st_size > 0
     assert (finished_run / "pipeline.log").read_text().count("done in") == len(STAGE_NAMES)
+
+
+def test_the_recording_is_written(finished_run: Path) -> None:
+    assert (finished_run / "recording.rrd").stat().st_size > 0
 
 
 def test_one_stage_reuses_the_earlier_stages_artifacts(inprocess: InProcess) -> None:
@@ -166,53 +186,76 @@ def test_bad_input_data_is_a_clean_error(pipeline: Pipeline) -> None:
     assert "no/such/log.mcap: no such file" in proc.stderr and "Traceback" not in proc.stderr
 
 
-@pytest.mark.parametrize(
-    "experiment, folder, cases, methods, sim",
-    [
-        ("letters", "letters", {"w", "z", "k", "l"}, {"dmp", "dmp_plus", "dmp_base", "idmp"}, []),
-        # simulated: the 3-block skill at the nine targets (cases blocks_3_t0..8), one controller
-        (
-            "obstacle",
-            "obstacle",
-            {"blocks_2", "blocks_3"} | {f"blocks_3_t{k}" for k in range(9)},
-            {"dmp", "dmp_plus", "dmp_base", "idmp"},
-            ["sim.cases=[blocks_3]"],
-        ),
-    ],
-)
-def test_experiments_2_and_3_end_to_end(
-    tmp_path: Path, data_root: Path, experiment: str, folder: str, cases: set, methods: set, sim: list
-) -> None:
+#: experiment -> (its logs' folder, the cases and methods it scores, extra overrides). Obstacle executes
+#: the 3-block skill at the nine targets (cases blocks_3_t0..8), with one controller.
+SMALL_RUNS = {
+    "letters": ("letters", {"w", "z", "k", "l"}, {"dmp", "dmp_plus", "dmp_base", "idmp"}, []),
+    "obstacle": (
+        "obstacle",
+        {"blocks_2", "blocks_3"} | {f"blocks_3_t{k}" for k in range(9)},
+        {"dmp", "dmp_plus", "dmp_base", "idmp"},
+        ["sim.cases=[blocks_3]"],
+    ),
+}
+#: The experiments' checks of the paper's claims, scored beside the trajectory metrics.
+CHECK_METRICS = {
+    "mse_ratio_pct",
+    "mse_ratio_base_pct",
+    "max_interp_step_ratio",
+    "plan_min_clearance_m",
+    "plan_collisions",
+    "plan_goal_error_m",
+}
+
+
+@pytest.fixture(scope="module", params=sorted(SMALL_RUNS))
+def small_run(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory, data_root: Path):
+    """Experiment 2 or 3 end to end, small: (experiment, run directory)."""
+    experiment = request.param
+    folder, _, _, extra = SMALL_RUNS[experiment]
     run = InProcess(
-        tmp_path / "runs",
+        tmp_path_factory.mktemp(experiment) / "runs",
         [
             f"experiment={experiment}",
             f"data.files=[{data_root}/{folder}/*.mcap]",
             "align.n_samples=200",
             "idmp.max_increments=3",
             "controller.methods=[incremental_nn]",
-            *sim,
+            *extra,
         ],
     )
-    run_dir = run("default", "stage=all")
-    scored = _scores(run_dir / "score")
-    check_metrics = {
-        "mse_ratio_pct",
-        "mse_ratio_base_pct",
-        "max_interp_step_ratio",
-        "plan_min_clearance_m",
-        "plan_collisions",
-        "plan_goal_error_m",
-    }
-    rows = [r for r in scored if r["metric"] not in check_metrics]
-    assert {r["case"] for r in rows} == cases and {r["method"] for r in rows} == methods | {"incremental_nn"}
-    assert all(math.isfinite(float(r["value"])) for r in scored)
-    # The experiment's checks are scores too: the style ratios (letters) or the plans' clearance (obstacle).
-    expected_check = "mse_ratio_pct" if experiment == "letters" else "plan_min_clearance_m"
-    assert any(r["metric"] == expected_check for r in scored)
-    if experiment == "letters":  # one multi-style skill, blends by (30)
-        assert [p.name for p in (run_dir / "grow_idmp" / "skills").iterdir()] == ["a.styles.idmp.npz"]
-        assert (run_dir / "grow_idmp" / "interpolations.npz").exists()
+    return experiment, run("default", "stage=all")
+
+
+def test_experiments_2_and_3_score_their_cases_and_methods(small_run: tuple[str, Path]) -> None:
+    experiment, run_dir = small_run
+    _, cases, methods, _ = SMALL_RUNS[experiment]
+    rows = [r for r in _scores(run_dir / "score") if r["metric"] not in CHECK_METRICS]
+    assert {r["case"] for r in rows} == cases
+    assert {r["method"] for r in rows} == methods | {"incremental_nn"}
+
+
+def test_experiments_2_and_3_scores_are_finite(small_run: tuple[str, Path]) -> None:
+    _, run_dir = small_run
+    assert all(math.isfinite(float(r["value"])) for r in _scores(run_dir / "score"))
+
+
+def test_experiments_2_and_3_score_their_checks(small_run: tuple[str, Path]) -> None:
+    """The style ratios (letters) or the plans' clearance (obstacle) are scores too."""
+    experiment, run_dir = small_run
+    expected = "mse_ratio_pct" if experiment == "letters" else "plan_min_clearance_m"
+    assert any(r["metric"] == expected for r in _scores(run_dir / "score"))
+
+
+def test_letters_grow_one_multi_style_skill_and_its_blends(small_run: tuple[str, Path]) -> None:
+    experiment, run_dir = small_run
+    if experiment != "letters":
+        pytest.skip("only the letters experiment grows a multi-style skill")
+    grown = run_dir / "grow_idmp"
+    assert [p.relative_to(grown).as_posix() for p in (grown / models.SKILLS).iterdir()] == [
+        models.styles_file("a")
+    ]
+    assert (grown / blends.INTERPOLATIONS).exists()
 
 
 def test_same_name_logs_in_two_folders_stay_two_cases(

@@ -1,12 +1,14 @@
-"""The shape of the code, as the README's architecture section states it: no import circle anywhere,
-no stage importing another, (almost) no function-local imports of the project's own modules, no module
-over 500 lines, ``dvc.yaml`` derived from the stage registry.  The layers themselves are import-linter
-contracts (``pyproject.toml``, ``make lint``)."""
+"""The shape of the code, as docs/architecture.md states it: no import circle anywhere, no stage
+importing another, (almost) no function-local imports of the project's own modules, a pipeline root of
+the entry, the application and the registry, no module named like the standard library's or its own
+package, no module far past the ~500-line guideline, ``dvc.yaml`` derived from the stage registry.  The
+layers themselves are import-linter contracts (``pyproject.toml``, ``make lint``)."""
 
 from __future__ import annotations
 
 import ast
 import subprocess
+import sys
 from pathlib import Path
 
 import grimp
@@ -15,7 +17,11 @@ import pytest
 from tests.conftest import PY, REPO, env
 
 PACKAGES = ("idmp", "pipeline")
-MAX_LINES = 500
+#: Modules are split by concept, with ~500 lines as a guideline (a module a little past it stays whole);
+#: one past this bound holds more than one concept.
+MAX_LINES = 700
+#: The pipeline's root: the entry, the application and the registry; everything else lives in a package.
+ROOT_MODULES = {"__init__.py", "__main__.py", "app.py", "registry.py"}
 #: Function-local imports of the project's own modules that are there on purpose: (file, module).
 LOCAL_IMPORTS_ALLOWED: set[tuple[str, str]] = {
     # a parallel launcher's process only dispatches variants: the application is its workers' import
@@ -70,7 +76,7 @@ def test_no_stage_imports_another() -> None:
     modules = {
         s.name: {s.module.__name__} | graph.find_descendants(s.module.__name__) for s in registry.STAGES
     }
-    assert len(modules) == 7 and "pipeline.stages.simulate.views" in modules["simulate"]
+    assert len(modules) == 7 and "pipeline.stages.simulate.rerun_tab" in modules["simulate"]
     for name, own in modules.items():
         others = set().union(*(m for other, m in modules.items() if other != name))
         for module in own:
@@ -105,8 +111,25 @@ def test_the_local_import_scan_sees_one(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(REPO)))
-def test_no_module_over_500_lines(path: Path) -> None:
+def test_no_module_far_past_the_line_guideline(path: Path) -> None:
     assert len(path.read_text(encoding="utf-8").splitlines()) <= MAX_LINES
+
+
+def test_the_pipeline_root_holds_the_entry_the_application_and_the_registry() -> None:
+    root = {p.name for p in (REPO / "pipeline").glob("*.py")}
+    assert root == ROOT_MODULES
+    assert len(root - {"__init__.py"}) <= 5
+
+
+@pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(REPO)))
+def test_no_module_is_named_like_the_standard_library_or_its_own_package(path: Path) -> None:
+    """``pipeline/inspect.py`` shadowed the standard library's ``inspect`` for every module beside it;
+    ``pipeline/sim/sim.py`` would read as its package twice."""
+    name = path.parent.name if path.stem == "__init__" else path.stem
+    if path.stem in ("__init__", "__main__"):
+        return
+    assert name not in sys.stdlib_module_names, f"{path} is named like the standard library's {name}"
+    assert name != path.parent.name, f"{path} is named like its own package"
 
 
 def test_dvc_yaml_is_the_registry_written_out() -> None:

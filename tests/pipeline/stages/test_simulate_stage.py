@@ -15,6 +15,9 @@ import rerun.chunk as rrc
 
 from pipeline.contracts import runs
 from pipeline.sim.scoring import contact_force_error, run_metrics
+from pipeline.stages import simulate
+from pipeline.stages.simulate import rerun_tab as sim_views
+from pipeline.stages.simulate.rerun_tab import SERIES_UNITS, joint_entity
 from tests.conftest import InProcess, Pipeline
 
 pytestmark = pytest.mark.slow
@@ -69,17 +72,11 @@ def test_stage_all_writes_the_runs_and_records_them(finished_run: Path) -> None:
     rows = {}
     for c in chunks:
         rows[c.entity_path] = rows.get(c.entity_path, 0) + c.num_rows
-    case = "/sim/Angle"
+    case = sim_views.case_entity(simulate.ROOT, "Angle")
     assert f"{case}/plan" in rows and f"{case}/executed/incremental_nn" in rows
-    for entity in (
-        f"{case}/joint0_error_rad",
-        f"{case}/joint2_error_rad",
-        f"{case}/tracking_error_mm",
-        f"{case}/torque_Nm",
-        f"{case}/contact_force_N",
-    ):
+    for entity in (f"{case}/{q}" for q in (joint_entity(0), joint_entity(2), *SERIES_UNITS)):
         assert abs(rows[entity] - 1 - T / 20) <= 1, entity  # downsampled 1 kHz -> 50 Hz (+ static names)
-    entity = f"{case}/joint0_error_rad"
+    entity = f"{case}/{joint_entity(0)}"
     timelines = {n for c in chunks if c.entity_path == entity for n in c.timeline_names}
     assert timelines == {"time"}
 

@@ -18,7 +18,8 @@ from pipeline.datagen.touch_bag import write_touch_bag
 from pipeline.logs.reader import read_log
 from pipeline.processing.segment import segment
 from pipeline.registry import BY_NAME
-from pipeline.stages import ingest
+from pipeline.stages import ingest, simulate
+from pipeline.stages.simulate import rerun_tab as sim_views
 from pipeline.viz.recording import OPENING_TIMELINE, PEN_AXIS, PEN_FRAMES, decimated
 from tests._rrd_helpers import blueprint as _blueprint
 from tests._rrd_helpers import chunks as _chunks
@@ -227,17 +228,17 @@ def test_sim_quantities_are_downsampled_to_record_hz(finished_run: Path) -> None
     assert not any(k.startswith("view_") for k in run)  # load_run gives the run's own arrays
     T = len(run["t"])
     chunks = _chunks(finished_run / "recording.rrd")
-    case = "/sim/Angle"
+    case = sim_views.case_entity(simulate.ROOT, "Angle")
     assert f"{case}/plan" in chunks and f"{case}/executed/incremental_nn" in chunks
     assert f"{case}/writing_plane" in chunks and f"{case}/task_frame" in chunks
-    for q in ("joint0_error_rad", "joint2_error_rad", "tracking_error_mm", "torque_Nm", "contact_force_N"):
+    for q in (sim_views.joint_entity(0), sim_views.joint_entity(2), *sim_views.SERIES_UNITS):
         temporal = [(tl, b) for static, tl, b in chunks[f"{case}/{q}"] if not static]
         rows = sum(len(b["Scalars:scalars"]) for _, b in temporal)
         assert abs(rows - T / 20) <= 1, q  # downsampled 1 kHz -> 50 Hz
         assert {n for tl, _ in temporal for n in tl} == {"time"}, q
-    (names,) = [b["SeriesLines:names"][-1] for s, _, b in chunks[f"{case}/joint0_error_rad"] if s]
+    (names,) = [b["SeriesLines:names"][-1] for s, _, b in chunks[f"{case}/{sim_views.joint_entity(0)}"] if s]
     assert "incremental_nn error" in names and names[-2:] == ["envelope lower bound", "envelope upper bound"]
-    (e,) = [b for s, _, b in chunks[f"{case}/joint0_error_rad"] if not s]
+    (e,) = [b for s, _, b in chunks[f"{case}/{sim_views.joint_entity(0)}"] if not s]
     column = names.index("incremental_nn error")
     np.testing.assert_allclose([row[column] for row in e["Scalars:scalars"]], run["e"][::20, 0])
 
