@@ -169,6 +169,7 @@ stages:
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
     - pipeline/geometry/paths.py
+    - pipeline/geometry/scenes.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
@@ -286,6 +287,7 @@ stages:
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
     - pipeline/geometry/paths.py
+    - pipeline/geometry/scenes.py
     - pipeline/logs/__init__.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
@@ -375,6 +377,7 @@ stages:
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
     - pipeline/geometry/paths.py
+    - pipeline/geometry/scenes.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
@@ -471,6 +474,7 @@ stages:
     - pipeline/figures/styles.py
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
+    - pipeline/geometry/scenes.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py

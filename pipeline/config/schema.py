@@ -36,6 +36,7 @@ from idmp.control import (
 )
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.runs import Controller
+from pipeline.geometry.scenes import SceneKind
 from pipeline.logs.haptic_log import Topics
 from pipeline.logs.modes import OnTruncated, StampSource
 from pipeline.logs.shapes import parse_field
@@ -346,13 +347,6 @@ class ControllerConfig:
     nn: NNGainsConfig = field(default_factory=NNGainsConfig)
     pd: PDGainsConfig = field(default_factory=PDGainsConfig)
     computed_torque: ComputedTorqueGainsConfig = field(default_factory=ComputedTorqueGainsConfig)
-
-
-class SceneKind(enum.StrEnum):
-    """The world a skill is executed in: the writing plane, or the plane plus experiment 3's obstacle."""
-
-    plane = "plane"
-    obstacle = "obstacle"
 
 
 class Goals(enum.StrEnum):

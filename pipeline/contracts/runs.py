@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from idmp.control import ControllerKind
+from pipeline.geometry.scenes import SceneKind
 from pipeline.runtime import artifacts
 
 SUMMARY = "summary.json"
@@ -80,8 +81,8 @@ class RunEntry:
     controller : Controller
     file : str
         The run's arrays, relative to the stage directory.
-    scene : str
-        ``plane`` or ``obstacle``.
+    scene : SceneKind
+        The world it ran in: the writing plane, or the plane and the obstacle.
     n_blocks : int or None
         Obstacle height of the scene.
     target_index : int or None
@@ -99,7 +100,7 @@ class RunEntry:
     skill: str
     controller: Controller
     file: str
-    scene: str
+    scene: SceneKind
     n_blocks: int | None
     target_index: int | None
     goal: list[float]
@@ -172,7 +173,10 @@ def save_summary(
 
 def load_summary(stage_dir: Path) -> tuple[list[str], list[RunEntry]]:
     raw = artifacts.load_json(stage_dir / SUMMARY)
-    entries = [RunEntry(**{**r, "controller": Controller(r["controller"])}) for r in raw["runs"]]
+    entries = [
+        RunEntry(**{**r, "controller": Controller(r["controller"]), "scene": SceneKind(r["scene"])})
+        for r in raw["runs"]
+    ]
     return list(raw["methods"]), entries
 
 

@@ -325,7 +325,7 @@ def run_group(
                 skill=traj.skill,
                 controller=method,
                 file=name,
-                scene="plane" if traj.n_blocks is None else "obstacle",
+                scene=SceneKind.plane if traj.n_blocks is None else SceneKind.obstacle,
                 n_blocks=traj.n_blocks,
                 target_index=traj.target_index,
                 goal=traj.goal.tolist(),
