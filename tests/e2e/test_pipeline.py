@@ -34,7 +34,7 @@ SIM_METRICS = {
 
 
 def _scores(run_dir: Path) -> list[dict[str, str]]:
-    with open(run_dir / scores.SCORES, newline="") as f:
+    with open(run_dir / "scores.csv", newline="") as f:
         reader = csv.DictReader(f)
         assert reader.fieldnames == ["experiment", "case", "method", "metric", "value"]
         return list(reader)
@@ -76,7 +76,7 @@ def test_idmp_grows_the_configured_increments(finished_run: Path) -> None:
 
 
 def test_metrics_json_holds_numbers_for_dvc(finished_run: Path) -> None:
-    metrics = json.loads((finished_run / scores.METRICS).read_text())
+    metrics = json.loads((finished_run / "metrics.json").read_text())
     assert all(isinstance(v, (int, float)) for v in metrics.values())
     assert metrics["idmp/increments"] == 3.0
 

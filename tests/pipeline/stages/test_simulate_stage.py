@@ -22,21 +22,6 @@ from tests.conftest import InProcess, Pipeline
 
 pytestmark = pytest.mark.slow
 
-ARRAYS = {
-    "t",
-    "x_plan",
-    "x_exec",
-    "q_d",
-    "q",
-    "e",
-    "lower",
-    "upper",
-    "tau",
-    "contact_force",
-    "clearance",
-    "flags",
-}
-
 
 def _rows(run_dir: Path) -> list[dict[str, str]]:
     with open(run_dir / "scores.csv", newline="") as f:
@@ -59,7 +44,7 @@ def test_stage_all_writes_the_runs_and_records_them(finished_run: Path) -> None:
         ("Angle", "incremental_nn"),
     ]
     run = runs.load_run(sim / "Angle__incremental_nn.npz")
-    assert ARRAYS <= set(run)
+    assert {*runs.RUN_ARRAYS, "flags"} <= set(run)
     T = len(run["t"])
     assert T > 1000 and np.allclose(np.diff(run["t"]), 1e-3)  # 1 kHz
     for k in ("x_plan", "x_exec", "q_d", "q", "e", "lower", "upper", "tau", "contact_force"):
