@@ -169,12 +169,17 @@ def run(ctx: StageContext) -> list[Path]:
     return plan_contract.save(ctx.out, aligned, plan)
 
 
+def aligned_entity(key: str) -> str:
+    """``/align/<key>``: one aligned demonstration, by its key in the plan (``<source>/<index>``)."""
+    return f"{ROOT}/{key}"
+
+
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/align/<source>/<index>``: the aligned trajectory over timeline ``time``."""
     aligned = plan_contract.load_aligned(stage_dir)
     log_task_frames(rec, ROOT, grouped((d.source, d.x) for d in aligned.values()))
     for key, demo in aligned.items():
-        log_trace(rec, f"{ROOT}/{key}", demo.t, demo.x, label=f"{demo.source} {demo.index}")
+        log_trace(rec, aligned_entity(key), demo.t, demo.x, label=f"{demo.source} {demo.index}")
 
 
 def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:

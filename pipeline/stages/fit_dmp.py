@@ -169,6 +169,17 @@ def run(ctx: StageContext) -> list[Path]:
     return outputs
 
 
+def model_entity(case: str, label: str) -> str:
+    """``/dmp/<case>/<label>``: a baseline's rollout (``label`` its method), or the case's ``demo``."""
+    return f"{ROOT}/{case}/{label}"
+
+
+def lineage_entity(key: str) -> str:
+    """``/dmp/lineage/<key>``: a stored skill's versions (``increments``, ``centres``, ``first_second_mm``,
+    ``version``)."""
+    return f"{ROOT}/lineage/{key}"
+
+
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/dmp/<case>/<method>``: each rollout over ``time``; ``/dmp/<case>/demo``: the demonstration;
     growing a stored skill, ``/dmp/lineage/*``: its versions on timeline ``version`` (network size,
@@ -178,17 +189,17 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
         versions = np.array([v["version"] for v in line])
         for key in ("increments", "centres", "first_second_mm"):
             values = np.array([np.nan if v[key] is None else v[key] for v in line], dtype=float)
-            log_series(rec, f"{ROOT}/lineage/{key}", "version", versions, values, also_time=True)
+            log_series(rec, lineage_entity(key), "version", versions, values, also_time=True)
         at = np.array([v["increments"] for v in line])
-        log_series(rec, f"{ROOT}/lineage/version", "increment", at, versions, also_time=True)
+        log_series(rec, lineage_entity("version"), "increment", at, versions, also_time=True)
     seen: set[str] = set()
     found = rollouts.load(stage_dir)
     log_task_frames(rec, ROOT, rollouts.targets_by_case(found))
     for r in found:
         if r.case not in seen:
             seen.add(r.case)
-            log_path(rec, f"{ROOT}/{r.case}/demo", r.target, REFERENCE)
-        log_trace(rec, f"{ROOT}/{r.case}/{r.label}", r.t, r.y, colour(r.label), label=r.label)
+            log_path(rec, model_entity(r.case, "demo"), r.target, REFERENCE)
+        log_trace(rec, model_entity(r.case, r.label), r.t, r.y, colour(r.label), label=r.label)
 
 
 def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
@@ -198,7 +209,7 @@ def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     if not (stage_dir / LINEAGE).exists():
         return view
     plots = [
-        rrb.TimeSeriesView(origin=f"{ROOT}/lineage/{key}", name=name)
+        rrb.TimeSeriesView(origin=lineage_entity(key), name=name)
         for key, name in (
             ("centres", "network centres per version"),
             ("first_second_mm", "first-second tracking error per version (mm)"),

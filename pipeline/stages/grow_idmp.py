@@ -294,6 +294,18 @@ ERROR_ROOT = f"{ROOT}/errors"
 LOG10_ERROR_ROOT = f"{ROOT}/errors_log10"
 
 
+def case_entity(case: str) -> str:
+    """``/idmp/<case>``: a grown skill's rollouts (``rollout<suffix>`` over ``increment``), its ``target``
+    and, for experiment 1, ``dmp_equal_params``."""
+    return f"{ROOT}/{case}"
+
+
+def error_entity(case: str, suffix: str = "", *, log10: bool = False) -> str:
+    """``/idmp/errors/<case>/error<suffix>``: Algorithm 1's error per increment (``errors_log10``: its
+    decimal logarithm); ``suffix`` names a placement other than ``time`` (``_random``)."""
+    return f"{LOG10_ERROR_ROOT if log10 else ERROR_ROOT}/{case}/error{suffix}"
+
+
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/idmp/<case>/rollout`` at every increment (timeline ``increment``), ``/idmp/errors/<case>/error``
     per increment and its log10 ``/idmp/errors_log10/<case>/error``, ``/idmp/<case>/target``;
@@ -305,16 +317,16 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     # the error plots hold every case: each in a shade of its method's colour, so cases are told apart
     cases = list(dict.fromkeys(r.case for r in found if r.grown))
     for r in found:
-        root = f"{ROOT}/{r.case}"
+        root = case_entity(r.case)
         if not r.grown:
             log_path(rec, f"{root}/{r.label}", r.y, colour(r.label))
             continue
         suffix = placement_suffix(r.placement)
         rgb = shade(colour(r.label), 0.6 * cases.index(r.case) / max(len(cases) - 1, 1))
         log_path(rec, f"{root}/target", r.target, REFERENCE)
-        rollout, error = f"{root}/rollout{suffix}", f"{ERROR_ROOT}/{r.case}/error{suffix}"
+        rollout, error = f"{root}/rollout{suffix}", error_entity(r.case, suffix)
         rec.log(rollout, rr.LineStrips3D.from_fields(colors=[rgb]), static=True)
-        log10 = f"{LOG10_ERROR_ROOT}/{r.case}/error{suffix}"
+        log10 = error_entity(r.case, suffix, log10=True)
         rec.log(error, rr.SeriesLines(colors=[rgb], names=[f"{r.case} {r.label}"]), static=True)
         rec.log(log10, rr.SeriesLines(colors=[rgb], names=[f"{r.case} {r.label} (log10)"]), static=True)
         m = np.arange(len(r.history))

@@ -72,13 +72,18 @@ def run(ctx: StageContext) -> list[Path]:
     return [demos_contract.save(ctx.out, kept_demos)]
 
 
+def demo_entity(source: str, index: int) -> str:
+    """``/ingest/<source>/<index>``: one raw demonstration's pen-tip path (its frames under ``pen``)."""
+    return f"{ROOT}/{source}/{index}"
+
+
 def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     """``/ingest/<source>/<index>``: the raw pen-tip position over timeline ``time``, and the pen's frame
     along it (``.../pen``) where the log has an orientation."""
     demos = demos_contract.load(stage_dir)
     log_task_frames(rec, ROOT, grouped((d.source, d.position) for d in demos))
     for demo in demos:
-        entity = f"{ROOT}/{demo.source}/{demo.index}"
+        entity = demo_entity(demo.source, demo.index)
         log_trace(rec, entity, demo.t, demo.position, label=f"{demo.source} {demo.index}")
         if demo.orientation is not None:
             log_pen_frames(rec, f"{entity}/pen", demo.position, demo.orientation)

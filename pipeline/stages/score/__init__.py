@@ -51,6 +51,22 @@ MM = 1e3
 CHART_CASES = 12
 
 
+def chart_entity(metric: str, case: str | None = None, method: str | None = None) -> str:
+    """``/score/charts/<metric>``, the chart of a charted metric, and ``.../<case>/<method>``, one bar of
+    it (``case`` is ``mean_of_<n>_cases`` when more than :data:`CHART_CASES` are charted)."""
+    return "/".join([f"{ROOT}/charts/{metric}", *(p for p in (case, method) if p is not None)])
+
+
+def mean_of(n_cases: int) -> str:
+    """The chart's case of a method's mean over ``n_cases`` cases."""
+    return f"mean_of_{n_cases}_cases"
+
+
+def table_entity(metric: str | None = None) -> str:
+    """``/score/table``, every score as one table, or ``/score/tables/<metric>``, one metric's."""
+    return f"{ROOT}/table" if metric is None else f"{ROOT}/tables/{metric}"
+
+
 def _bars(
     cases: list[str], methods: list[str], value: dict[tuple[str, str, str], float], metric: str
 ) -> list[tuple[str, float, float, str]]:
@@ -62,14 +78,14 @@ def _bars(
         for m in methods:
             have = [value[c, m, metric] for c in cases if (c, m, metric) in value]
             if have:
-                entity = f"{ROOT}/charts/{metric}/mean_of_{len(have)}_cases/{m}"
+                entity = chart_entity(metric, mean_of(len(have)), m)
                 bars.append((entity, float(len(bars)), float(np.mean(have)), m))
         return bars
     slot = 0
     for case in cases:
         present = [m for m in methods if (case, m, metric) in value]
         for m in present:
-            bars.append((f"{ROOT}/charts/{metric}/{case}/{m}", float(slot), value[case, m, metric], m))
+            bars.append((chart_entity(metric, case, m), float(slot), value[case, m, metric], m))
             slot += 1
         slot += 1 if present else 0  # a gap between cases
     return bars
@@ -184,13 +200,13 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
     for metric in metrics:
         cell = {(r.case, r.method): f"{r.value:.4g}" for r in rows if r.metric == metric}
         doc = f"### {metric}\n\n" + _table(cases, methods, cell, "case")
-        rec.log(f"{ROOT}/tables/{metric}", rr.TextDocument(doc, media_type="text/markdown"), static=True)
+        rec.log(table_entity(metric), rr.TextDocument(doc, media_type="text/markdown"), static=True)
     lines = ["| case | metric | " + " | ".join(methods) + " |", "|" + "---|" * (len(methods) + 2)]
     for case in cases:
         for metric in metrics:
             cells = {m: f"{value[case, m, metric]:.4g}" for m in methods if (case, m, metric) in value}
             lines.append(f"| {case} | {metric} | " + " | ".join(cells.get(m, "") for m in methods) + " |")
-    rec.log(f"{ROOT}/table", rr.TextDocument("\n".join(lines), media_type="text/markdown"), static=True)
+    rec.log(table_entity(), rr.TextDocument("\n".join(lines), media_type="text/markdown"), static=True)
 
 
 def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
@@ -201,11 +217,9 @@ def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     metrics = list(dict.fromkeys(r.metric for r in rows))
     return rrb.Horizontal(
         rrb.Tabs(
-            rrb.TextDocumentView(origin=f"{ROOT}/table", name="scores (every metric; units in the names)"),
-            *[rrb.TextDocumentView(origin=f"{ROOT}/tables/{m}", name=m) for m in metrics],
+            rrb.TextDocumentView(origin=table_entity(), name="scores (every metric; units in the names)"),
+            *[rrb.TextDocumentView(origin=table_entity(m), name=m) for m in metrics],
         ),
-        rrb.Tabs(
-            *[rrb.BarChartView(origin=f"{ROOT}/charts/{m}", name=f"{m}: case / method") for m in charted]
-        ),
+        rrb.Tabs(*[rrb.BarChartView(origin=chart_entity(m), name=f"{m}: case / method") for m in charted]),
         name="score",
     )

@@ -22,6 +22,7 @@ from pipeline.contracts import plan as plan_contract
 from pipeline.contracts import rollouts
 from pipeline.datagen.touch_bag import write_touch_bag
 from pipeline.skills.store import SkillStore
+from pipeline.stages import fit_dmp, grow_idmp
 from tests.conftest import REPO, env
 
 pytestmark = pytest.mark.slow
@@ -185,13 +186,14 @@ def test_the_recording_of_a_grow_run_shows_the_lineage(sessions: Path, tmp_path:
     for chunk in rrc.RrdReader(run_dir / "recording.rrd").stream().collect().stream():
         chunks.setdefault(chunk.entity_path, []).append(chunk)
     store = SkillStore(tmp_path / "skills")
-    centres = [c.to_record_batch().to_pydict() for c in chunks["/dmp/lineage/centres"]]
-    assert "version" in chunks["/dmp/lineage/centres"][0].timeline_names
+    lineage = fit_dmp.lineage_entity("centres")
+    centres = [c.to_record_batch().to_pydict() for c in chunks[lineage]]
+    assert "version" in chunks[lineage][0].timeline_names
     assert [v for batch in centres for v in batch["version"]] == [1, 2, 3]
     values = [s[0] for batch in centres for s in batch["Scalars:scalars"]]
     assert values[1:] == [len(store.get("obstacle", k).network()["centres"]) for k in (2, 3)]
     # the grown skill's rollout at every state m = 0 .. M, M spanning the three sessions' increments
-    rollout = chunks["/idmp/blocks_3/rollout"]
+    rollout = chunks[f"{grow_idmp.case_entity('blocks_3')}/rollout"]
     m = sorted({v for c in rollout for v in c.to_record_batch().to_pydict().get("increment", [])})
     assert (
         m[-1]

@@ -19,6 +19,7 @@ from pipeline.logs.reader import read_log
 from pipeline.processing.segment import segment
 from pipeline.registry import BY_NAME
 from pipeline.stages import ingest, simulate
+from pipeline.stages import score as score_stage
 from pipeline.stages.simulate import rerun_tab as sim_views
 from pipeline.viz.recording import OPENING_TIMELINE, PEN_AXIS, PEN_FRAMES, decimated
 from tests._rrd_helpers import blueprint as _blueprint
@@ -106,10 +107,10 @@ def test_score_bars_carry_method_and_case(recording: Path, finished_run: Path) -
     assert {tuple(e.split("/")[3:]) for e in bars} == expected
     views = [(cls, origin) for cls, _, origin in _views(_blueprint(recording)) if cls == "BarChart"]
     assert sorted(o for _, o in views) == sorted(
-        f"/score/charts/{m}" for m in CHARTED if any(k[0] == m for k in value)
+        score_stage.chart_entity(m) for m in CHARTED if any(k[0] == m for k in value)
     )
     # the table is static, so it shows on every timeline
-    assert all(static for static, _, _ in chunks["/score/table"])
+    assert all(static for static, _, _ in chunks[score_stage.table_entity()])
 
 
 def _fake_sim_stage(stage_dir: Path, n_blocks: int | None) -> None:
@@ -161,13 +162,14 @@ def test_obstacle_boxes_and_tracking_error(tmp_path: Path) -> None:
     rec.flush()
     rec.disconnect()
     chunks = _chunks(path)
-    (box,) = [b for s, _, b in chunks["/sim/blocks_2_t4/obstacle"] if s]
+    case = sim_views.case_entity(simulate.ROOT, "blocks_2_t4")
+    (box,) = [b for s, _, b in chunks[f"{case}/obstacle"] if s]
     boxes = OBSTACLE.boxes(2)
     assert len(box["Boxes3D:centers"][-1]) == len(boxes) == 3  # two cubes and the lip
     assert np.allclose(box["Boxes3D:centers"][-1], [b.center for b in boxes])
     assert np.allclose(box["Boxes3D:half_sizes"][-1], [b.half_extents for b in boxes])
     # tracking error in mm, decimated to record_hz: 500 samples at 1 kHz -> 50, one series per controller
-    (err,) = [b for s, _, b in chunks["/sim/blocks_2_t4/tracking_error_mm"] if not s]
+    (err,) = [b for s, _, b in chunks[f"{case}/tracking_error_mm"] if not s]
     assert len(err["Scalars:scalars"]) == 50 and all(len(row) == 2 for row in err["Scalars:scalars"])
     assert np.allclose(np.ravel(err["Scalars:scalars"]), np.sqrt(3) * 1.0)
     # the obstacle run is a 3-D scene: framed on the plan obliquely from above and in front, z up
@@ -190,7 +192,7 @@ def test_plane_runs_are_seen_from_above(tmp_path: Path) -> None:
     rec.save(str(path), default_blueprint=rr.blueprint.Blueprint(simulate.views(stage_dir, cfg)))
     simulate.record(rec, stage_dir, cfg)
     rec.disconnect()
-    assert "/sim/blocks_2_t4/obstacle" not in _chunks(path)
+    assert f"{sim_views.case_entity(simulate.ROOT, 'blocks_2_t4')}/obstacle" not in _chunks(path)
     (eye,) = [c for k, c in _blueprint(path).items() if k.endswith("/EyeControls3D")]
     position, target = np.ravel(eye["EyeControls3D:position"]), np.ravel(eye["EyeControls3D:look_target"])
     assert np.allclose(position[:2], target[:2]) and position[2] > target[2]
@@ -259,7 +261,7 @@ def test_the_pens_orientation_is_drawn_as_its_frame(tmp_path: Path) -> None:
     rec.flush()
     chunks = _chunks(path)
     pens = sorted(e for e in chunks if e.endswith("/pen"))
-    assert pens == [f"/ingest/touch/{d.index}/pen" for d in demos]
+    assert pens == [f"{ingest.demo_entity('touch', d.index)}/pen" for d in demos]
     (static, _, batch), *_ = chunks[pens[0]]
     assert static and "Arrows3D:vectors" in batch
     vectors = np.asarray(batch["Arrows3D:vectors"][0])
@@ -278,8 +280,8 @@ def test_score_charts_of_many_cases_draw_each_methods_mean() -> None:
     del value[cases[0], "idmp", "mse_mm2"]
     bars = _bars(cases, ["dmp", "idmp"], value, "mse_mm2")
     assert [(e, m) for e, _, _, m in bars] == [
-        (f"/score/charts/mse_mm2/mean_of_{CHART_CASES + 1}_cases/dmp", "dmp"),
-        (f"/score/charts/mse_mm2/mean_of_{CHART_CASES}_cases/idmp", "idmp"),
+        (score_stage.chart_entity("mse_mm2", score_stage.mean_of(CHART_CASES + 1), "dmp"), "dmp"),
+        (score_stage.chart_entity("mse_mm2", score_stage.mean_of(CHART_CASES), "idmp"), "idmp"),
     ]
     for _, _, v, m in bars:
         assert v == pytest.approx(np.mean([x for (c, me, _), x in value.items() if me == m]))
