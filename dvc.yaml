@@ -169,11 +169,11 @@ stages:
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
     - pipeline/geometry/paths.py
-    - pipeline/geometry/scenes.py
+    - pipeline/geometry/scene_kind.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
-    - pipeline/processing/models.py
+    - pipeline/processing/model_factory.py
     - pipeline/processing/preprocess.py
     - pipeline/processing/segment.py
     - pipeline/runtime/__init__.py
@@ -226,7 +226,7 @@ stages:
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
-    - pipeline/processing/models.py
+    - pipeline/processing/model_factory.py
     - pipeline/processing/preprocess.py
     - pipeline/processing/segment.py
     - pipeline/runtime/__init__.py
@@ -287,7 +287,7 @@ stages:
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
     - pipeline/geometry/paths.py
-    - pipeline/geometry/scenes.py
+    - pipeline/geometry/scene_kind.py
     - pipeline/logs/__init__.py
     - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
@@ -296,7 +296,7 @@ stages:
     - pipeline/logs/shapes.py
     - pipeline/logs/stream.py
     - pipeline/processing/__init__.py
-    - pipeline/processing/models.py
+    - pipeline/processing/model_factory.py
     - pipeline/processing/preprocess.py
     - pipeline/processing/segment.py
     - pipeline/robots/__init__.py
@@ -377,11 +377,11 @@ stages:
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
     - pipeline/geometry/paths.py
-    - pipeline/geometry/scenes.py
+    - pipeline/geometry/scene_kind.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
-    - pipeline/processing/models.py
+    - pipeline/processing/model_factory.py
     - pipeline/processing/preprocess.py
     - pipeline/processing/segment.py
     - pipeline/runtime/__init__.py
@@ -405,7 +405,7 @@ stages:
     - pipeline/sim/world.py
     - pipeline/stages/__init__.py
     - pipeline/stages/score/__init__.py
-    - pipeline/stages/score/claims.py
+    - pipeline/stages/score/claim_checks.py
     - pipeline/viz/__init__.py
     - pipeline/viz/recording.py
     params:
@@ -474,11 +474,11 @@ stages:
     - pipeline/figures/styles.py
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
-    - pipeline/geometry/scenes.py
+    - pipeline/geometry/scene_kind.py
     - pipeline/logs/__init__.py
     - pipeline/logs/haptic_log.py
     - pipeline/processing/__init__.py
-    - pipeline/processing/models.py
+    - pipeline/processing/model_factory.py
     - pipeline/processing/preprocess.py
     - pipeline/processing/segment.py
     - pipeline/report/__init__.py

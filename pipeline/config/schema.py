@@ -36,7 +36,7 @@ from idmp.control import (
 )
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.runs import Controller
-from pipeline.geometry.scenes import SceneKind
+from pipeline.geometry.scene_kind import SceneKind
 from pipeline.logs.haptic_log import Topics
 from pipeline.logs.modes import OnTruncated, StampSource
 from pipeline.logs.shapes import parse_field

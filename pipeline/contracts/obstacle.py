@@ -1,8 +1,8 @@
 """Experiment 3's checked skills: which models are generalised to the nine targets and checked
 against the obstacle, and under which names ``scores.csv`` holds their checks.
 
-The ``score`` stage checks them (:mod:`pipeline.stages.score.claims`), the report shows and draws the same
-ones.
+The ``score`` stage checks them (:mod:`pipeline.stages.score.claim_checks`), the report shows and
+draws the same ones.
 """
 
 from __future__ import annotations

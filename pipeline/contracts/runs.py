@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from idmp.control import ControllerKind
-from pipeline.geometry.scenes import SceneKind
+from pipeline.geometry.scene_kind import SceneKind
 from pipeline.runtime import artifacts
 
 SUMMARY = "summary.json"

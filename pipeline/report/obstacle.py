@@ -4,7 +4,7 @@ The table shows the plan checks the ``score`` stage computed (``plan_min_clearan
 ``plan_collisions``, ``plan_goal_error_m``: the worst over the nine targets, the skill's row of
 ``scores.csv``) for the base DMP and every grown skill.  Figure 8 (a, b) draws the growth, Figures 8c/8d
 each grown skill generalised to the nine targets by g: those plans are rolled out here again, to be
-drawn (:func:`pipeline.processing.models.generalise`, the call the checks make), not to be checked.
+drawn (:func:`pipeline.processing.model_factory.generalise`, the call the checks make), not to be checked.
 
 Obstacle heights are the plan's (``Task.n_blocks``, ``Task.base_n_blocks``); the executed paths are
 matched to their skill and target by the runs' ``skill`` and ``target_index``.
@@ -26,7 +26,7 @@ from pipeline.contracts.runs import PAPER_CONTROLLER
 from pipeline.contracts.scores import Score, pivot
 from pipeline.figures import obstacle_growth, obstacle_targets
 from pipeline.geometry.obstacle import OBSTACLE
-from pipeline.processing.models import generalise
+from pipeline.processing.model_factory import generalise
 from pipeline.report.markdown import Section, md_table
 from pipeline.report.simulation import Executed
 

@@ -34,7 +34,7 @@ from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.rollouts import Method, Rollout, method_label
 from pipeline.contracts.stage import StageConfig, StageContext
-from pipeline.processing.models import make, rollout_to
+from pipeline.processing.model_factory import make, rollout_to
 from pipeline.processing.preprocess import AlignedDemo
 from pipeline.runtime import artifacts
 from pipeline.runtime.progress import progress

@@ -36,7 +36,7 @@ from pipeline.contracts.blends import Blend
 from pipeline.contracts.plan import Kind, Task
 from pipeline.contracts.rollouts import Method, Rollout, method_label, placement_suffix
 from pipeline.contracts.stage import StageConfig, StageContext
-from pipeline.processing.models import make, rollout_to
+from pipeline.processing.model_factory import make, rollout_to
 from pipeline.processing.preprocess import AlignedDemo
 from pipeline.runtime import artifacts
 from pipeline.runtime.errors import DataError

@@ -15,7 +15,7 @@ Metric names carry their units (positions are metres; errors are reported in mil
 
 Simulated runs: one row set per run, ``case`` the executed trajectory and ``method`` the controller;
 metrics of :mod:`pipeline.sim.scoring`.  The checks of the paper's claims:
-:mod:`pipeline.stages.score.claims`.
+:mod:`pipeline.stages.score.claim_checks`.
 ``timings.json``: ``fit_s`` per ``<case>/<method>`` (fit or growth) and the simulate stage's wall time
 and real-time factor per run.
 """
@@ -38,7 +38,7 @@ from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.runtime import artifacts
 from pipeline.runtime.parallel import MIN_TASKS_PER_WORKER, map_ordered
 from pipeline.sim.scoring import run_metrics
-from pipeline.stages.score import claims as checks
+from pipeline.stages.score import claim_checks as checks
 from pipeline.viz.recording import colour
 
 log = logging.getLogger(__name__)

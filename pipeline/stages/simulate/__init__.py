@@ -45,7 +45,7 @@ from pipeline.contracts.runs import Controller, RunEntry, library_kind, target_c
 from pipeline.contracts.stage import StageConfig, StageContext
 from pipeline.geometry.obstacle import OBSTACLE
 from pipeline.geometry.paths import as3d
-from pipeline.processing.models import generalise, rollout_to
+from pipeline.processing.model_factory import generalise, rollout_to
 from pipeline.runtime import artifacts
 from pipeline.runtime.errors import DataError
 from pipeline.runtime.parallel import map_ordered

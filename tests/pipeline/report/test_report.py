@@ -86,7 +86,7 @@ def test_obstacle_report_checks_the_plan_against_the_boxes(tmp_path: Path, data_
 
 def test_clearance_is_signed_distance_to_the_boxes() -> None:
     from pipeline.geometry.obstacle import Box
-    from pipeline.stages.score import claims as checks
+    from pipeline.stages.score import claim_checks as checks
 
     box = Box("b", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
     d = checks.box_distance(np.array([[2.0, 0.5, 0.5], [0.5, 0.5, 0.5], [2.0, 2.0, 0.5]]), box)

@@ -22,7 +22,7 @@ from pipeline.contracts.rollouts import Method, Rollout
 from pipeline.contracts.runs import target_case
 from pipeline.contracts.scores import Score
 from pipeline.geometry.obstacle import OBSTACLE, Box, ObstacleTask
-from pipeline.processing.models import generalise
+from pipeline.processing.model_factory import generalise
 
 
 def mse(a: np.ndarray, b: np.ndarray) -> float:
