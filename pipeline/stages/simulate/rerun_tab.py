@@ -36,6 +36,7 @@ __all__ = [
     "SERIES_UNITS",
     "case_entity",
     "joint_entity",
+    "network_entity",
     "log_obstacle",
     "record",
     "record_every",
@@ -65,6 +66,12 @@ def case_entity(stage_root: str, case: str) -> str:
     (its plan, each controller's path, and the time series named by :func:`joint_entity` and
     :data:`SERIES_UNITS`)."""
     return f"{stage_root}/{case}"
+
+
+def network_entity(stage_root: str) -> str:
+    """``<stage_root>/network``: the networks' sizes after each executed trajectory, one series per
+    controller that has a network."""
+    return f"{stage_root}/network"
 
 
 def joint_entity(j: int) -> str:
@@ -132,7 +139,7 @@ def _log_networks(rec: rr.RecordingStream, entries: list[runs.RunEntry], stage_r
     centres are added before each plan, where it leaves the covered region, so a run's size is constant
     while it runs: the size grows from skill to skill, and that is what is drawn."""
     for c, sizes in _networks(entries).items():
-        entity = f"{stage_root}/network/{c}"
+        entity = f"{network_entity(stage_root)}/{c}"
         style = {"colors": [colour(c)], "names": [f"{c} centres"]}
         # points as well as lines: a run of one trajectory is a single value
         rec.log(entity, rr.SeriesLines(**style), rr.SeriesPoints(**style, marker_sizes=[4.0]), static=True)
@@ -243,5 +250,5 @@ def views(stage_dir: Path, sim: SimConfig, stage_root: str) -> rrb.Container | r
         )
     if _networks(entries):
         title = "network size (centres) after each executed trajectory (on time: run k at k s)"
-        tabs.append(rrb.TimeSeriesView(origin=f"{stage_root}/network", name=title))
+        tabs.append(rrb.TimeSeriesView(origin=network_entity(stage_root), name=title))
     return rrb.Tabs(*tabs, name="sim") if tabs else rrb.Spatial3DView(origin=stage_root, name="sim")

@@ -59,18 +59,19 @@ def test_every_tab_exists_and_opens_on_time(recording: Path) -> None:
 @pytest.mark.slow
 def test_no_sim_view_mixes_units(recording: Path) -> None:
     chunks = _chunks(recording)
-    series = {e for e, c in chunks.items() if e.startswith("/sim/") and _has(c, "Scalars:scalars")}
+    root, network_origin = f"{simulate.ROOT}/", sim_views.network_entity(simulate.ROOT)
+    series = {e for e, c in chunks.items() if e.startswith(root) and _has(c, "Scalars:scalars")}
     assert series
     views = [(name, origin) for cls, name, origin in _views(_blueprint(recording)) if cls == "TimeSeries"]
     controllers = {c.value for c in runs.Controller}
     shown: set[str] = set()
-    network = [(name, origin) for name, origin in views if origin == "/sim/network"]
+    network = [(name, origin) for name, origin in views if origin == network_origin]
     if network:  # the network's size per executed trajectory: centres, one series per controller
         ((name, origin),) = network
         under = {e for e in series if e.startswith(origin + "/")}
         assert "(centres)" in name and under and {e.rsplit("/", 1)[1] for e in under} <= controllers
         shown |= under
-    for name, origin in (v for v in views if v[1].startswith("/sim/") and v[1] != "/sim/network"):
+    for name, origin in (v for v in views if v[1].startswith(root) and v[1] != network_origin):
         quantity = origin.rsplit("/", 1)[1]
         (unit,) = [u for s, u in UNITS.items() if quantity.endswith(s) and not quantity.endswith("_" + s)]
         assert unit in name, (name, origin)
