@@ -247,10 +247,10 @@ def test_experiments_2_and_3_score_their_checks(small_run: tuple[str, Path]) -> 
     assert any(r["metric"] == expected for r in _scores(run_dir / "score"))
 
 
+@pytest.mark.parametrize("small_run", ["letters"], indirect=True)
 def test_letters_grow_one_multi_style_skill_and_its_blends(small_run: tuple[str, Path]) -> None:
-    experiment, run_dir = small_run
-    if experiment != "letters":
-        pytest.skip("only the letters experiment grows a multi-style skill")
+    """Only the letters experiment grows a multi-style skill, with blends by (30)."""
+    _, run_dir = small_run
     grown = run_dir / "grow_idmp"
     assert [p.relative_to(grown).as_posix() for p in (grown / models.SKILLS).iterdir()] == [
         models.styles_file("a")
