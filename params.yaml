@@ -76,6 +76,7 @@ dmp:
 idmp:
   max_increments: 15
   tol: null
+  criterion: sum
   zeta: logistic
   feature_scale: 1.0
   seed: 0

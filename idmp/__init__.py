@@ -10,7 +10,7 @@ from .basis import Placement
 from .dmp import DMP
 from .dmp_plus import DMPPlus, Solver
 from .errors import ParameterError
-from .incremental import IDMP
+from .incremental import IDMP, StopCriterion, stop_error
 from .persistence import load
 from .primitive import Primitive
 from .scaling import DegenerateGoalWarning, Scaling
@@ -23,9 +23,11 @@ __all__ = [
     "Primitive",
     "TransitionState",
     "load",
+    "stop_error",
     "Placement",
     "Scaling",
     "Solver",
+    "StopCriterion",
     "Zeta",
     "DegenerateGoalWarning",
     "ParameterError",

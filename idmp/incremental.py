@@ -29,6 +29,7 @@ each) is not grown.
 
 from __future__ import annotations
 
+import enum
 import os
 
 import numpy as np
@@ -64,6 +65,50 @@ def _single_threaded_blas():
     return _blas_controller.limit(limits=1, user_api="blas")
 
 
+class StopCriterion(enum.StrEnum):
+    """What Algorithm 1's stop test measures between a state's rollouts and its targets.
+
+    ``sum`` is the paper's :math:`e = \\sum |x - x^N|` over samples, dimensions, demonstrations and
+    styles: it grows with the number of samples, so one tolerance means different fits for a 2 s and a
+    20 s demonstration. ``rms`` is the root mean square, and ``max`` the maximum, of the Euclidean
+    deviation :math:`\\lVert x_k - x^N_k \\rVert` over every sample of every target: both are in the
+    trajectory's units whatever its sampling.
+    """
+
+    sum = "sum"
+    rms = "rms"
+    max = "max"
+
+    @property
+    def symbol(self) -> str:
+        """How figures and reports name the criterion's value (``e = Σ|x − x^N|`` for ``sum``)."""
+        return {"sum": "e = Σ|x − x^N|", "rms": "RMS |x − x^N|", "max": "max |x − x^N|"}[self.value]
+
+
+def stop_error(deviations: list[np.ndarray], criterion: StopCriterion) -> float:
+    """The stop criterion of one transition state from its deviations :math:`x^N - x`.
+
+    Parameters
+    ----------
+    deviations : list of ndarray, each (T_k, d)
+        The state's rollout minus the target, per demonstration (of every style).
+    criterion : StopCriterion
+        What is measured (see :class:`StopCriterion`).
+
+    Returns
+    -------
+    float
+        :math:`\\sum |x - x^N|`, or the RMS or maximum of :math:`\\lVert x_k - x^N_k \\rVert`.
+    """
+    if criterion is StopCriterion.sum:
+        total = 0.0
+        for deviation in deviations:  # demonstration by demonstration, as Algorithm 1 adds them
+            total += float(np.abs(deviation).sum())
+        return total
+    distances = np.concatenate([np.linalg.norm(deviation, axis=1) for deviation in deviations])
+    return float(np.sqrt(np.mean(distances**2)) if criterion is StopCriterion.rms else distances.max())
+
+
 class IDMP:
     """Incremental DMP: grow a fitted DMP towards new trajectories (Algorithm 1).
 
@@ -76,9 +121,12 @@ class IDMP:
     max_increments : int
         Nodes added per call of :meth:`fit` / :meth:`fit_styles` at most.
     tol : float, optional
-        Stop criterion :math:`\\delta` of Algorithm 1: growth stops once
-        :math:`e = \\sum |x - x^N| < \\delta` (summed over samples, dimensions, demonstrations
-        and styles, in the trajectory's units). ``None`` grows ``max_increments`` nodes.
+        Stop criterion :math:`\\delta` of Algorithm 1: growth stops once the error of ``criterion``
+        is below it (by default :math:`e = \\sum |x - x^N| < \\delta`, summed over samples,
+        dimensions, demonstrations and styles). ``None`` grows ``max_increments`` nodes.
+    criterion : {"sum", "rms", "max"}
+        What ``tol`` bounds and :attr:`errors_` holds (:class:`StopCriterion`): Algorithm 1's sum, or
+        the RMS or maximum deviation, in the trajectory's units whatever its sampling.
     zeta : {"logistic", "softplus"}
         Transformation :math:`\\zeta` of eq. (11); both keep :math:`\\eta > 0`.
     feature_scale : float
@@ -100,8 +148,8 @@ class IDMP:
     n_increments_ : int
         M, the number of nodes of the last transition state.
     errors_ : ndarray, shape (M + 1,)
-        Stop criterion :math:`e` of every transition state (m = 0 is the original DMP) against
-        the target it was grown towards.
+        Stop criterion (``criterion``'s) of every transition state (m = 0 is the original DMP)
+        against the target it was grown towards.
     styles_ : list of str
         Names of the styles (``[""]`` for single-style growth).
     """
@@ -112,6 +160,7 @@ class IDMP:
         max_increments: int = 30,
         tol: float | None = None,
         *,
+        criterion: StopCriterion | str = StopCriterion.sum,
         zeta: Zeta | str = Zeta.logistic,
         feature_scale: float = 1.0,
         seed: int = 0,
@@ -134,6 +183,7 @@ class IDMP:
         self.dmp = dmp
         self.max_increments = check_count(max_increments, "max_increments", minimum=0)
         self.tol = None if tol is None else check_positive(tol, "tol")
+        self.criterion = StopCriterion(check_choice(criterion, "criterion", StopCriterion))
         self.zeta = check_choice(zeta, "zeta", Zeta, why=" (a positive transformation keeps eta > 0)")
         self.feature_scale = check_positive(feature_scale, "feature_scale")
         self.seed = int(seed)
@@ -339,9 +389,8 @@ class IDMP:
                 forcings.append(states[name].forcing(rollout.s))
         return forcings
 
-    @staticmethod
-    def _errors(checks: list[tuple], forcings: list[list[np.ndarray]]) -> list[float]:
-        """Stop criterion of Algorithm 1, :math:`e = \\sum |x - x^N|`, of several states.
+    def _errors(self, checks: list[tuple], forcings: list[list[np.ndarray]]) -> list[float]:
+        """Stop criterion (:func:`stop_error` of ``criterion``) of several states.
 
         ``forcings[j]`` are state ``j``'s forcing terms from :meth:`_forcings`. Each demonstration's
         rollouts of all the states are integrated together
@@ -349,13 +398,10 @@ class IDMP:
         time bit for bit).
         """
         rolled = [check[2].positions_many([f[i] for f in forcings]) for i, check in enumerate(checks)]
-        errors = []
-        for j in range(len(forcings)):
-            total = 0.0
-            for (_, x, _, _), positions in zip(checks, rolled):
-                total += float(np.abs(positions[j] - x).sum())
-            errors.append(total)
-        return errors
+        return [
+            stop_error([positions[j] - x for (_, x, _, _), positions in zip(checks, rolled)], self.criterion)
+            for j in range(len(forcings))
+        ]
 
     # -- transition states ------------------------------------------------------------------
     def at(self, m: int, style: str | None = None) -> Primitive:
@@ -455,6 +501,8 @@ class IDMP:
             "seed": self.seed,
             "rcond": self.rcond,
         }
+        if self.criterion is not StopCriterion.sum:  # files of Algorithm 1's own skills are unchanged
+            settings["criterion"] = self.criterion.value
         persistence.save(path, FORMAT, {"dmp": dmp_params, "idmp": settings, "styles": self.styles_}, arrays)
 
     @classmethod

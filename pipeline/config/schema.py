@@ -207,8 +207,12 @@ class IDMPConfig:
     """Growth of the incremental DMP, Algorithm 1 (:class:`idmp.IDMP`)."""
 
     max_increments: int = checked(idmp.IDMP, "max_increments", bad=-1, check=_idmp)
-    # Stop when e = sum |x - x^N| < tol; null grows to max_increments.
+    # Stop once the criterion's error < tol (metres for rms and max; null grows to max_increments).
     tol: float | None = default(idmp.IDMP, "tol", rule=optional(library_rule(_idmp, "tol", bad=0.0)))
+    # Algorithm 1's e = sum |x - x^N| (grows with the sample count), or the RMS or max deviation.
+    criterion: idmp.StopCriterion = checked(
+        idmp.IDMP, "criterion", bad="mean", convert=idmp.StopCriterion, check=_idmp
+    )
     zeta: idmp.Zeta = checked(idmp.IDMP, "zeta", bad="tanh", convert=idmp.Zeta, check=_idmp)
     feature_scale: float = checked(idmp.IDMP, "feature_scale", bad=0.0, check=_idmp)
     # default_rng([seed, j]) refuses a negative seed.

@@ -1,4 +1,5 @@
-"""Algorithm 1's stop criterion e = sum |x - x^N| per increment, one line per grown skill."""
+"""Algorithm 1's stop criterion per increment (e = sum |x - x^N|, or the RMS or max deviation), one line
+per grown skill."""
 
 from __future__ import annotations
 
@@ -8,14 +9,20 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from idmp import StopCriterion
 from pipeline.figures.common import save
 
 #: Above this many curves the legend would hide the plot; the lines stay, the labels go.
 MAX_LABELLED = 10
 
 
-def figure(errors: Mapping[str, np.ndarray], path: Path, title: str = "") -> Path:
-    """``errors[name]``: e (metres, summed over samples and dimensions) at m = 0..M."""
+def figure(
+    errors: Mapping[str, np.ndarray],
+    path: Path,
+    title: str = "",
+    criterion: StopCriterion = StopCriterion.sum,
+) -> Path:
+    """``errors[name]``: the stop criterion (metres; ``criterion``'s) at m = 0..M."""
     fig, ax = plt.subplots(figsize=(5.0, 3.2))
     many = len(errors) > MAX_LABELLED
     for name, e in errors.items():
@@ -29,7 +36,7 @@ def figure(errors: Mapping[str, np.ndarray], path: Path, title: str = "") -> Pat
         )
     ax.set_yscale("log")
     ax.set_xlabel("increment m", fontsize=8)
-    ax.set_ylabel("e = Σ|x − x^N| (m)", fontsize=8)
+    ax.set_ylabel(f"{criterion.symbol} (m)", fontsize=8)
     ax.tick_params(labelsize=7)
     if not many:
         ax.legend(fontsize=7)

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
+from idmp import StopCriterion
 from pipeline.contracts import blends, models, rollouts, scores
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.obstacle import obstacle_skills
@@ -88,7 +89,7 @@ def growth_errors(grown: Sequence[Rollout], show_placement: bool) -> dict[str, n
     return errors
 
 
-def growth_table(errors: Mapping[str, np.ndarray]) -> str:
+def growth_table(errors: Mapping[str, np.ndarray], criterion: StopCriterion = StopCriterion.sum) -> str:
     """Algorithm 1's e at m = 0, 1, 5 and M, and e(1)/e(0): how much of the change the first node makes.
 
     theta_C alone has n weights per dimension, so the first increment refits most of the new forcing.
@@ -106,23 +107,28 @@ def growth_table(errors: Mapping[str, np.ndarray]) -> str:
                 float(np.median(ratios)) if ratios else float("nan"),
             ]
         ]
-        return f"Algorithm 1's e = Σ|x − x^N| (m), median over {len(stack)} skills:\n\n" + md_table(
+        return f"Algorithm 1's {criterion.symbol} (m), median over {len(stack)} skills:\n\n" + md_table(
             ["", *[f"m={m}" for m in ms], "e(1)/e(0)"], rows
         )
     marks = lambda e: [m for m in (0, 1, 5, len(e) - 1) if m < len(e)]  # noqa: E731
     ms = marks(next(iter(errors.values())))
     rows = [[name, *[float(e[m]) for m in marks(e)][: len(ms)], ratio(e)] for name, e in errors.items()]
     head = ["skill", *[f"m={m}" for m in ms], "e(1)/e(0)"]
-    return "Algorithm 1's e = Σ|x − x^N| (m):\n\n" + md_table(head, rows)
+    return f"Algorithm 1's {criterion.symbol} (m):\n\n" + md_table(head, rows)
 
 
-def growth_section(grown: Sequence[Rollout], show_placement: bool, out: Path) -> Section | None:
-    """*Growth*: the table and ``growth.png``; None when nothing was grown."""
+def growth_section(
+    grown: Sequence[Rollout], show_placement: bool, out: Path, criterion: StopCriterion = StopCriterion.sum
+) -> Section | None:
+    """*Growth*: the table and ``growth.png`` of ``criterion``'s error; None when nothing was grown."""
     errors = growth_errors(grown, show_placement)
     if not errors:
         return None
-    path = growth.figure(errors, out / "growth.png", title="Algorithm 1: e per increment")
-    return Section("### Growth\n\n" + growth_table(errors) + "\n\n![Growth](growth.png)", [path])
+    path = growth.figure(
+        errors, out / "growth.png", title="Algorithm 1: e per increment", criterion=criterion
+    )
+    text = "### Growth\n\n" + growth_table(errors, criterion) + "\n\n![Growth](growth.png)"
+    return Section(text, [path])
 
 
 def scores_table(rows: Sequence[Score], entries: Sequence[RunEntry]) -> str:
@@ -204,7 +210,7 @@ def build(cfg: StageConfig, inputs: Mapping[str, Path], out: Path, run_dir: Path
     warnings = simulation.load_warnings(inputs.get("simulate"))
 
     sections = [experiment_section(cfg, plan, inputs, fitted, grown, rows, entries, out)]
-    grew = growth_section(grown, plan.compares_placements, out)
+    grew = growth_section(grown, plan.compares_placements, out, cfg.idmp.criterion)
     if grew is not None:
         sections.append(grew)
     body = [s.text for s in sections]

@@ -70,6 +70,7 @@ def _new_skill(base: Any, c: IDMPConfig) -> idmp.IDMP:
         base,
         max_increments=c.max_increments,
         tol=c.tol,
+        criterion=c.criterion,
         zeta=c.zeta,
         feature_scale=c.feature_scale,
         seed=c.seed,
@@ -339,6 +340,11 @@ def record(rec: rr.RecordingStream, stage_dir: Path, cfg: StageConfig) -> None:
         log_path(rec, f"{ROOT}/interpolate/{b.a}_{b.b}/{b.alpha:.2f}", b.y)
 
 
+def _criterion_title(criterion: idmp.StopCriterion) -> str:
+    what = "e = sum |x - x^N| over the samples" if criterion is idmp.StopCriterion.sum else criterion.symbol
+    return f"stop criterion {what} (m), per increment (m at m s)"
+
+
 def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
     """The rollouts (3-D, from above for planar skills) and the stop criterion per increment; both are
     on ``increment`` and on ``time`` (increment m at m seconds), so the tab shows them on either."""
@@ -352,7 +358,7 @@ def views(stage_dir: Path, cfg: StageConfig) -> rrb.Container | rrb.View:
         rrb.Vertical(
             rrb.TimeSeriesView(
                 origin=ERROR_ROOT,
-                name="stop criterion e = sum |x - x^N| over the samples (m), per increment (m at m s)",
+                name=_criterion_title(cfg.idmp.criterion),
             ),
             rrb.TimeSeriesView(origin=LOG10_ERROR_ROOT, name="log10 of the stop criterion e (log10 m)"),
         ),

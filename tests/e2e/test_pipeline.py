@@ -8,9 +8,10 @@ import math
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from pipeline.contracts import blends, models, scores
+from pipeline.contracts import blends, models, rollouts, scores
 from pipeline.contracts import plan as plan_contract
 from pipeline.registry import NAMES as STAGE_NAMES
 from pipeline.runtime.rundir import MissingInputError
@@ -272,3 +273,23 @@ def test_same_name_logs_in_two_folders_stay_two_cases(
     )
     sources = {d.source for d in plan_contract.load_aligned(run_dir / "align").values()}
     assert sources == {"day1-session", "day2-session"}
+
+
+def test_growth_stops_on_the_rms_deviation_in_metres(inprocess: InProcess) -> None:
+    """``idmp.criterion=rms idmp.tol=...``: each skill grows until its RMS deviation from the target is
+    below the tolerance (in metres, whatever the sampling), and the report names the criterion."""
+    tol = 1e-4
+    run_dir = inprocess(
+        "rms",
+        "stage=[ingest,align,fit_dmp,grow_idmp,simulate,score,report]",
+        "idmp.criterion=rms",
+        f"idmp.tol={tol}",
+        "idmp.max_increments=30",
+    )
+    grown = [r for r in rollouts.load(run_dir / "grow_idmp") if r.grown]
+    assert any(0 < r.increments < 30 for r in grown)  # the tolerance, not the cap, ended some growth
+    for r in grown:
+        assert np.all(r.errors[:-1] >= tol) and (r.errors[-1] < tol or r.increments == 30), r.case
+        deviation = np.linalg.norm(r.y - r.target, axis=1)  # the grown skill against its target
+        np.testing.assert_allclose(r.errors[-1], np.sqrt(np.mean(deviation**2)), rtol=1e-3)
+    assert "RMS |x − x^N| (m)" in (run_dir / "report.md").read_text(encoding="utf-8")
