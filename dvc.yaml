@@ -98,6 +98,7 @@ stages:
     - idmp/phase.py
     - idmp/primitive.py
     - idmp/scaling.py
+    - idmp/sizing.py
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
@@ -138,6 +139,7 @@ stages:
     - idmp/control/_jit.py
     - idmp/control/controllers.py
     - idmp/control/envelope.py
+    - idmp/control/fitting.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
     - idmp/control/plan_arrays.py
@@ -153,6 +155,7 @@ stages:
     - idmp/phase.py
     - idmp/primitive.py
     - idmp/scaling.py
+    - idmp/sizing.py
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
@@ -212,6 +215,7 @@ stages:
     - idmp/phase.py
     - idmp/primitive.py
     - idmp/scaling.py
+    - idmp/sizing.py
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
@@ -258,6 +262,7 @@ stages:
     - idmp/control/_jit.py
     - idmp/control/controllers.py
     - idmp/control/envelope.py
+    - idmp/control/fitting.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
     - idmp/control/plan_arrays.py
@@ -273,6 +278,7 @@ stages:
     - idmp/phase.py
     - idmp/primitive.py
     - idmp/scaling.py
+    - idmp/sizing.py
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
@@ -321,6 +327,7 @@ stages:
     - pipeline/sim/scenes.py
     - pipeline/sim/scoring.py
     - pipeline/sim/structure.py
+    - pipeline/sim/time_scaling.py
     - pipeline/sim/world.py
     - pipeline/stages/__init__.py
     - pipeline/stages/simulate/__init__.py
@@ -346,6 +353,7 @@ stages:
     - idmp/control/_jit.py
     - idmp/control/controllers.py
     - idmp/control/envelope.py
+    - idmp/control/fitting.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
     - idmp/control/plan_arrays.py
@@ -362,6 +370,7 @@ stages:
     - idmp/phase.py
     - idmp/primitive.py
     - idmp/scaling.py
+    - idmp/sizing.py
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
@@ -433,6 +442,7 @@ stages:
     - idmp/control/_jit.py
     - idmp/control/controllers.py
     - idmp/control/envelope.py
+    - idmp/control/fitting.py
     - idmp/control/gains.py
     - idmp/control/kernels.py
     - idmp/control/plan_arrays.py
@@ -448,9 +458,12 @@ stages:
     - idmp/phase.py
     - idmp/primitive.py
     - idmp/scaling.py
+    - idmp/sizing.py
     - idmp/transition.py
     - idmp/validation.py
     - pipeline/__init__.py
+    - pipeline/config/__init__.py
+    - pipeline/config/schema.py
     - pipeline/contracts/__init__.py
     - pipeline/contracts/blends.py
     - pipeline/contracts/claims.py
@@ -471,12 +484,18 @@ stages:
     - pipeline/figures/interpolation.py
     - pipeline/figures/obstacle_growth.py
     - pipeline/figures/obstacle_targets.py
+    - pipeline/figures/own_skill.py
     - pipeline/figures/styles.py
     - pipeline/geometry/__init__.py
     - pipeline/geometry/obstacle.py
     - pipeline/geometry/scene_kind.py
     - pipeline/logs/__init__.py
+    - pipeline/logs/cdr.py
     - pipeline/logs/haptic_log.py
+    - pipeline/logs/modes.py
+    - pipeline/logs/scan.py
+    - pipeline/logs/shapes.py
+    - pipeline/logs/stream.py
     - pipeline/processing/__init__.py
     - pipeline/processing/model_factory.py
     - pipeline/processing/preprocess.py
@@ -486,14 +505,32 @@ stages:
     - pipeline/report/build.py
     - pipeline/report/markdown.py
     - pipeline/report/obstacle.py
+    - pipeline/report/own_skill.py
     - pipeline/report/provenance.py
     - pipeline/report/simulation.py
     - pipeline/report/skill.py
     - pipeline/report/styles.py
+    - pipeline/robots/__init__.py
+    - pipeline/robots/haptic_devices.py
     - pipeline/runtime/__init__.py
     - pipeline/runtime/artifacts.py
+    - pipeline/runtime/code_digest.py
     - pipeline/runtime/errors.py
     - pipeline/runtime/ranges.py
+    - pipeline/runtime/rundir.py
+    - pipeline/sim/__init__.py
+    - pipeline/sim/arm.py
+    - pipeline/sim/execute.py
+    - pipeline/sim/loop.py
+    - pipeline/sim/loop_kernel.py
+    - pipeline/sim/phantom.urdf
+    - pipeline/sim/phantom_kinematics.py
+    - pipeline/sim/placement.py
+    - pipeline/sim/plan_cache.py
+    - pipeline/sim/scenes.py
+    - pipeline/sim/scoring.py
+    - pipeline/sim/structure.py
+    - pipeline/sim/world.py
     - pipeline/stages/__init__.py
     - pipeline/stages/report.py
     params:

@@ -16,6 +16,7 @@ skills:
 exp:
   name: quick
   kind: self
+  report: paper
   base: []
   targets: []
   fit_demo: 0
@@ -84,6 +85,7 @@ controller:
   methods:
   - pd
   - incremental_nn
+  pen_bound: null
   envelope:
     v0: 0.02
     vinf: 0.005
@@ -132,6 +134,8 @@ sim:
   - 0.0
   - 0.0
   tau_max: 2.0
+  torque_budget: 0.8
+  time_scaling: false
   max_error: 0.5
   stop_on_violation: false
   check_every: 10

@@ -6,6 +6,7 @@ implements, "A Trajectory and Force Dual-incremental Robot Skill Learning and Ge
 Framework using Improved Dynamical Movement Primitives and Adaptive Neural Network Control".
 """
 
+from . import sizing
 from .basis import Placement
 from .dmp import DMP
 from .dmp_plus import DMPPlus, Solver
@@ -23,6 +24,7 @@ __all__ = [
     "Primitive",
     "TransitionState",
     "load",
+    "sizing",
     "stop_error",
     "Placement",
     "Scaling",

@@ -7,10 +7,23 @@ exp:
   name: own
   kind: self
   fit_demo: 0
+  report: skill           # report.md is about your skill (pipeline/report/own_skill.py), not the paper's claims
+# Sized from each demonstration (idmp/sizing.py, docs/own-skills.md): the grid at 100 samples/s, 5 kernels/s
+# with gains to match, and IDMP grown until its RMS deviation is below 0.25 mm (at most n more kernels).
+align:
+  n_samples: auto
+dmp:
+  n_kernels: auto
+  K: auto
+  D: auto
 idmp:
-  max_increments: 15
+  max_increments: auto
+  criterion: rms
+  tol: 2.5e-4
 controller:
+  pen_bound: 3.0e-3       # the envelope fitted to each plan: inside it the pen is within 3 mm of the plan
   methods: [pd, incremental_nn]
 sim:
   cases: null
-  anchor: goal  # your bags are in the device's frame: each skill is executed about its own goal
+  anchor: lowest  # your bags are in the device's frame: each skill is executed about its own goal, the plane under its lowest point
+  time_scaling: true  # a plan too fast for the arm's torque is executed slower, not refused

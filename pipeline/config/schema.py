@@ -52,6 +52,7 @@ from pipeline.runtime.ranges import (
     library,
     one_of,
     optional,
+    or_value,
     positive,
     ranged,
     rule_metadata,
@@ -87,6 +88,14 @@ def library_rule(owner: Callable[..., object], name: str, bad: Any) -> Rule:
     """The range the library checks for keyword ``name`` of ``owner``: the rule calls ``owner(name=value)``
     and refuses what the library refuses, in the library's words (``bad``: a value it refuses)."""
     return library(lambda value: owner(**{name: value}), bad=bad)
+
+
+def sized(
+    owner: Callable[..., object], name: str, bad: Any, check: Callable[..., object] | None = None
+) -> Any:
+    """A :func:`checked` field that also takes ``auto``: the size rule of :mod:`idmp.sizing`, applied
+    to each demonstration by the stage that builds the model."""
+    return default(owner, name, rule=or_value(idmp.sizing.AUTO, library_rule(check or owner, name, bad)))
 
 
 def checked(
@@ -190,9 +199,11 @@ AlignConfig = AlignParams
 class DMPConfig:
     """Hyper-parameters of the DMP (1)-(5) and of DMP+ (:class:`idmp.DMP`, :class:`idmp.DMPPlus`)."""
 
-    n_kernels: int = checked(idmp.DMP, "n_kernels", bad=0)
-    K: float = checked(idmp.DMP, "K", bad=0.0)
-    D: float = checked(idmp.DMP, "D", bad=0.0)
+    # auto: idmp.sizing.kernels_for the demonstration's duration; K, D auto: idmp.sizing.gains_for the
+    # kernel count (int | float: a command line's K=5000 is an int).
+    n_kernels: int | str = sized(idmp.DMP, "n_kernels", bad=0)
+    K: int | float | str = sized(idmp.DMP, "K", bad=0.0)
+    D: int | float | str = sized(idmp.DMP, "D", bad=0.0)
     o: float = checked(idmp.DMP, "o", bad=0.0)
     placement: idmp.Placement = checked(idmp.DMP, "placement", bad="grid", convert=idmp.Placement)
     overlap: float = checked(idmp.DMP, "overlap", bad=1.0)
@@ -206,7 +217,8 @@ class DMPConfig:
 class IDMPConfig:
     """Growth of the incremental DMP, Algorithm 1 (:class:`idmp.IDMP`)."""
 
-    max_increments: int = checked(idmp.IDMP, "max_increments", bad=-1, check=_idmp)
+    # auto: idmp.sizing.increments_for the base DMP's kernel count.
+    max_increments: int | str = sized(idmp.IDMP, "max_increments", bad=-1, check=_idmp)
     # Stop once the criterion's error < tol (metres for rms and max; null grows to max_increments).
     tol: float | None = default(idmp.IDMP, "tol", rule=optional(library_rule(_idmp, "tol", bad=0.0)))
     # Algorithm 1's e = sum |x - x^N| (grows with the sample count), or the RMS or max deviation.
@@ -219,12 +231,22 @@ class IDMPConfig:
     seed: int = default(idmp.IDMP, "seed", rule=integer(0))
 
 
+class ReportKind(enum.StrEnum):
+    """What ``report.md`` is about: the paper's claims checked (its experiments), or one's own skill --
+    how well it reproduces the demonstrations, how it executed, and what to change (``experiment=own``
+    and ``grow``)."""
+
+    paper = "paper"
+    skill = "skill"
+
+
 @dataclass
 class ExperimentConfig:
     """What the experiment is about; set by the presets in ``conf/experiment/``."""
 
     name: str = "quick"
     kind: Kind = ranged(Kind.self, one_of(Kind))
+    report: ReportKind = ranged(ReportKind.paper, one_of(ReportKind))
     # Cases (source names) the base DMP is fitted on; empty for kind=self (every case is its own base).
     base: list[str] = field(default_factory=list)
     # Cases the IDMP is grown towards; empty for kind=self.
@@ -347,6 +369,10 @@ class ControllerConfig:
     """
 
     methods: list[Controller] = ranged(list(Controller), each(one_of(Controller), distinct=True))
+    # null: the fixed envelope below (the paper's).  A distance (m): the envelope and the barrier gain
+    # fitted to each plan (idmp.control.fit_envelope) so that inside the envelope the pen is within
+    # that distance of the plan; v0/vinf, kappa and k_b below are then the fit's ratio, decay and floor.
+    pen_bound: float | None = ranged(None, optional(positive("m")))
     envelope: EnvelopeConfig = field(default_factory=EnvelopeConfig)
     nn: NNGainsConfig = field(default_factory=NNGainsConfig)
     pd: PDGainsConfig = field(default_factory=PDGainsConfig)
@@ -404,6 +430,11 @@ class SimConfig:
     # Initial joint error q(0) = q_d(0) - q0_offset (rad).
     q0_offset: list[float] = ranged([0.0] * N_JOINTS, each(finite("rad"), length=N_JOINTS))
     tau_max: float = default(execute, "tau_max", rule=positive("N m"))
+    # The share of tau_max a plan's nominal torque may take (pipeline/sim/time_scaling.py); the rest is
+    # the controller's, for the model's error (sim.model_error) and the feedback.  A plan above it is
+    # refused before simulation, or with time_scaling executed as many times slower as it needs.
+    torque_budget: float = ranged(0.8, interval(0, 1, closed_low=False, closed_high=True))
+    time_scaling: bool = False
     max_error: float = default(execute, "max_error", rule=positive("rad"))
     stop_on_violation: bool = default(execute, "stop_on_violation")
     check_every: int = default(execute, "check_every", rule=integer(1))

@@ -26,6 +26,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline.config.schema import Config
+from pipeline.processing.preprocess import AUTO_SAMPLES
 from pipeline.runtime.errors import ConfigError
 from pipeline.runtime.ranges import Rule, rule_of
 
@@ -83,7 +84,7 @@ def _savgol_samples(cfg: DictConfig) -> Iterable[Problem]:
     # the window used is the largest odd number <= n_samples (and <= savgol_window): above the order
     a = cfg.align
     need = a.savgol_order + 1 + a.savgol_order % 2
-    if a.derivative == "savgol" and a.n_samples < need:
+    if a.derivative == "savgol" and a.n_samples != AUTO_SAMPLES and a.n_samples < need:
         yield (
             "align.n_samples",
             a.n_samples,

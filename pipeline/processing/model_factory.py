@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import math
 from typing import Any
 
 import numpy as np
+
+from idmp import sizing
 
 
 def make(cls: type, section: Any, **override: Any) -> Any:
@@ -17,6 +20,9 @@ def make(cls: type, section: Any, **override: Any) -> Any:
     :class:`pipeline.config.DMPConfig`; typed ``Any`` here, as this layer is below the schema's).
     """
     kwargs = {**dataclasses.asdict(section), **override}
+    unresolved = [k for k in ("n_kernels", "K", "D") if kwargs.get(k) == sizing.AUTO]
+    if unresolved:
+        raise ValueError(f"make: {', '.join(unresolved)} = auto must be resolved first (sized_dmp)")
     # Keyword arguments a subclass forwards (**kwargs) are those of its bases' constructors.
     accepted = {
         name
@@ -36,3 +42,24 @@ def generalise(model: Any, t: np.ndarray, start: np.ndarray, targets: np.ndarray
     """Rollouts of a skill from ``start`` to each target, by changing g: (K, T, d)."""
     tau = float(t[-1] - t[0])
     return np.stack([np.asarray(model.rollout(t, x0=start, g=g, tau=tau)) for g in targets])
+
+
+def sized_dmp(section: Any, duration: float, n_kernels: int | None = None) -> dict[str, Any]:
+    """``n_kernels``, ``K`` and ``D`` of the ``dmp`` section for a demonstration of ``duration``
+    seconds, each ``auto`` resolved by :mod:`idmp.sizing` (``n_kernels`` given: that count instead of
+    the section's, a task's or an equal-parameter DMP's).
+
+    ``K = auto``: :func:`idmp.sizing.gains_for` the kernel count; ``D = auto``: critically damped,
+    :math:`2\\sqrt{K}`, whatever ``K`` is.
+    """
+    n = section.n_kernels if n_kernels is None else n_kernels
+    n = sizing.kernels_for(duration) if n == sizing.AUTO else int(n)
+    K = sizing.gains_for(n)[0] if section.K == sizing.AUTO else float(section.K)
+    D = 2.0 * math.sqrt(K) if section.D == sizing.AUTO else float(section.D)
+    return {"n_kernels": n, "K": K, "D": D}
+
+
+def increments_cap(max_increments: int | str, n_kernels: int) -> int:
+    """``idmp.max_increments``, ``auto`` resolved by :func:`idmp.sizing.increments_for` the base's
+    kernel count."""
+    return sizing.increments_for(n_kernels) if max_increments == sizing.AUTO else int(max_increments)

@@ -26,8 +26,9 @@
    rule before it (results as before, bit for bit): keep from the first to the last grid point whose
    filtered speed exceeds ``idle_speed`` -- which cuts a slow approach and moves the goal (on the
    committed logs by up to 1 mm).
-7. **Resample** the trimmed span onto ``n_samples`` uniform points (the same spline through the
-   filtered grid), time shifted to start at 0; ``report["t_start"]`` is where it started on the
+7. **Resample** the trimmed span onto ``n_samples`` uniform points (``auto``:
+   :data:`SAMPLES_PER_SECOND` per second of the span, at least :data:`MIN_SAMPLES`; the same spline
+   through the filtered grid), time shifted to start at 0; ``report["t_start"]`` is where it started on the
    log's clock.
 8. **Derivatives.**  ``derivative="savgol"`` (default): Savitzky-Golay ``deriv=1, 2``
    (``savgol_window`` points, ``savgol_order``) on the final grid -- a local polynomial fit, so
@@ -50,10 +51,13 @@ from scipy.signal import butter, savgol_filter, sosfiltfilt
 
 from pipeline.processing.segment import Demonstration
 from pipeline.runtime.errors import DataError
-from pipeline.runtime.ranges import at_least, integer, odd, one_of, positive, ranged
+from pipeline.runtime.ranges import at_least, integer, odd, one_of, or_value, positive, ranged
 
 __all__ = [
+    "AUTO_SAMPLES",
     "DERIVATIVES",
+    "MIN_SAMPLES",
+    "SAMPLES_PER_SECOND",
     "TRIMS",
     "AlignParams",
     "AlignedDemo",
@@ -67,6 +71,12 @@ __all__ = [
 DERIVATIVES = ("savgol", "spline")
 #: The idle-trim rules of :func:`align` (``AlignParams.trim``; module docstring, step 6).
 TRIMS = ("rest", "speed")
+#: The ``n_samples`` that sizes the grid by the demonstration's duration (:func:`samples_for`).
+AUTO_SAMPLES = "auto"
+#: Grid points per second of an ``n_samples=auto`` grid: a hand's fastest strokes (~5 Hz) get 20 each.
+SAMPLES_PER_SECOND = 100.0
+#: The fewest points of an ``n_samples=auto`` grid: the paper's 1000.
+MIN_SAMPLES = 1000
 
 
 @dataclass
@@ -102,8 +112,11 @@ class AlignParams:
         the end of a slow approach is taken for rest and goals move by up to 0.1 mm.  The goal's
         shift is bounded by the rest's own noise, not by ``rest_tol`` (step 6).  0 trims nothing.
         A drift of the waiting pen beyond ``rest_tol`` is kept as motion.
-    n_samples : int
-        Points of the uniform output grid. Default 1000.
+    n_samples : int or "auto"
+        Points of the uniform output grid. Default 1000, the paper's experiments' grid.  ``auto``:
+        :func:`samples_for` the demonstration's duration, 100 per second and at least 1000 -- a
+        20 s demonstration on 1000 points is sampled at 50 Hz, too coarse for the acceleration its
+        DMP is fitted to (its fit stalls at 1.4 mm RMS on a real Touch recording; on 100 Hz, 0.4 mm).
     derivative : {"savgol", "spline"}
         How velocity and acceleration are obtained (module docstring). Default "savgol".
     savgol_window : int
@@ -124,11 +137,17 @@ class AlignParams:
     trim: str = ranged("rest", one_of(TRIMS))
     rest_tol: float = ranged(7.5e-5, at_least(0, "m"))  # 0: no rest is ever recognised, nothing trimmed
     # idmp.validation.check_time needs 3 samples.
-    n_samples: int = ranged(1000, integer(3))
+    n_samples: int | str = ranged(1000, or_value(AUTO_SAMPLES, integer(3)))
     derivative: str = ranged("savgol", one_of(DERIVATIVES))
     # scipy.signal.savgol_filter's window_length (align rounds an even one up, but the rule asks for odd).
     savgol_window: int = ranged(15, odd(1))
     savgol_order: int = ranged(3, integer(2))  # deriv=2 of a lower order is identically 0
+
+
+def samples_for(duration: float) -> int:
+    """Points of an ``n_samples=auto`` grid over ``duration`` seconds: :data:`SAMPLES_PER_SECOND` per
+    second (and one), at least :data:`MIN_SAMPLES`."""
+    return max(MIN_SAMPLES, int(np.ceil(round(SAMPLES_PER_SECOND * duration, 9))) + 1)
 
 
 @dataclass
@@ -283,12 +302,13 @@ def align(demo: Demonstration, params: AlignParams | None = None) -> AlignedDemo
     report["trimmed_s"] = (float(t_u[i0] - t_u[0]), float(t_u[-1] - t_u[i1]))
 
     spline = CubicSpline(t_u, x_u, axis=0)
-    t_new = np.linspace(t_u[i0], t_u[i1], params.n_samples)
+    n = samples_for(t_u[i1] - t_u[i0]) if params.n_samples == AUTO_SAMPLES else int(params.n_samples)
+    t_new = np.linspace(t_u[i0], t_u[i1], n)
     xs = spline(t_new)
     if params.derivative == "spline":
         xd, xdd = spline(t_new, 1), spline(t_new, 2)
     elif params.derivative == "savgol":
-        w = min(params.savgol_window | 1, params.n_samples - (1 - params.n_samples % 2))
+        w = min(params.savgol_window | 1, n - (1 - n % 2))
         h = t_new[1] - t_new[0]
         xd = savgol_filter(xs, w, params.savgol_order, deriv=1, delta=h, axis=0, mode="interp")
         xdd = savgol_filter(xs, w, params.savgol_order, deriv=2, delta=h, axis=0, mode="interp")

@@ -33,6 +33,7 @@ __all__ = [
     "odd",
     "one_of",
     "optional",
+    "or_value",
     "positive",
     "ranged",
     "rule_metadata",
@@ -143,6 +144,11 @@ def one_of(choices: Iterable[Any]) -> Rule:
     while outside in values:  # a refused example, whatever the choices are
         outside += "_"
     return Rule(f"one of {', '.join(map(str, values))}", lambda v: _plain(v) in values, bad=outside)
+
+
+def or_value(value: str, rule: Rule) -> Rule:
+    """The word ``value`` (``"auto"``), or what ``rule`` accepts."""
+    return Rule(f"{value} or {rule.expected}", lambda v: v == value or rule.ok(v), bad=rule.bad)
 
 
 def optional(rule: Rule) -> Rule:

@@ -34,7 +34,7 @@ from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.rollouts import Method, Rollout, method_label
 from pipeline.contracts.stage import StageConfig, StageContext
-from pipeline.processing.model_factory import make, rollout_to
+from pipeline.processing.model_factory import make, rollout_to, sized_dmp
 from pipeline.processing.preprocess import AlignedDemo
 from pipeline.runtime import artifacts
 from pipeline.runtime.progress import progress
@@ -61,9 +61,12 @@ LINEAGE = "lineage.json"
 
 
 def fit(cls: type, dmp_cfg: DMPConfig, demos: Sequence[AlignedDemo], **override: Any) -> tuple[Any, float]:
-    """A model of ``cls`` fitted to one or several aligned demonstrations, and its wall time."""
+    """A model of ``cls`` fitted to one or several aligned demonstrations, and its wall time; a size
+    of ``auto`` is that of their mean duration (:func:`~pipeline.processing.model_factory.sized_dmp`)."""
     start = time.perf_counter()
-    model = make(cls, dmp_cfg, **override)
+    duration = float(np.mean([d.t[-1] - d.t[0] for d in demos]))
+    size = sized_dmp(dmp_cfg, duration, override.pop("n_kernels", None))
+    model = make(cls, dmp_cfg, **size, **override)
     if len(demos) == 1:
         (d,) = demos
         model.fit(d.t, d.x, d.xd, d.xdd)

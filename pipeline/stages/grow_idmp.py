@@ -36,7 +36,7 @@ from pipeline.contracts.blends import Blend
 from pipeline.contracts.plan import Kind, Task
 from pipeline.contracts.rollouts import Method, Rollout, method_label, placement_suffix
 from pipeline.contracts.stage import StageConfig, StageContext
-from pipeline.processing.model_factory import make, rollout_to
+from pipeline.processing.model_factory import increments_cap, make, rollout_to, sized_dmp
 from pipeline.processing.preprocess import AlignedDemo
 from pipeline.runtime import artifacts
 from pipeline.runtime.errors import DataError
@@ -68,7 +68,7 @@ ALPHAS = tuple(float(a) for a in np.linspace(0.0, 1.0, 11))
 def _new_skill(base: Any, c: IDMPConfig) -> idmp.IDMP:
     return idmp.IDMP(
         base,
-        max_increments=c.max_increments,
+        max_increments=increments_cap(c.max_increments, base.n_kernels),
         tol=c.tol,
         criterion=c.criterion,
         zeta=c.zeta,
@@ -77,11 +77,11 @@ def _new_skill(base: Any, c: IDMPConfig) -> idmp.IDMP:
     )
 
 
-def _grow(skill: idmp.IDMP, total: int, enabled: bool, step: Callable[..., Any], *args: Any) -> float:
+def _grow(skill: idmp.IDMP, total: int | str, enabled: bool, step: Callable[..., Any], *args: Any) -> float:
     """Grow up to ``total`` increments in one library call ``step(*args)`` (Algorithm 1 stops earlier
     once e < delta), with the library's own progress bar over the increments; returns the wall time."""
     start = time.perf_counter()
-    skill.max_increments = total
+    skill.max_increments = increments_cap(total, skill.dmp.n_kernels)
     skill.progress = shown(enabled)
     try:
         step(*args)
@@ -192,7 +192,8 @@ def _grow_task(
         if plan.kind is Kind.self:
             n_equal = 2 * n + skill.n_increments_
             start = time.perf_counter()
-            equal = make(idmp.DMP, ctx.cfg.dmp, n_kernels=n_equal, placement=placement).fit(t, x, xd, xdd)
+            size = sized_dmp(ctx.cfg.dmp, float(t[-1] - t[0]), n_kernels=n_equal)
+            equal = make(idmp.DMP, ctx.cfg.dmp, **size, placement=placement).fit(t, x, xd, xdd)
             y = rollout_to(equal, t, x)
             fit_s = time.perf_counter() - start
             label = labels[Method.dmp_equal_params]

@@ -21,6 +21,11 @@ from pathlib import Path
 
 import pytest
 
+import idmp
+from idmp import sizing
+from pipeline.contracts import plan as plan_contract
+from pipeline.contracts.plan import demo_id
+from pipeline.processing.preprocess import samples_for
 from tests.conftest import REPO, env
 
 README = REPO / "README.md"
@@ -206,13 +211,28 @@ def test_own_touch_bag_as_typed(tmp_path: Path) -> None:
     (run_dir,) = (tmp_path / "runs" / "own").iterdir()
     scores = (run_dir / "scores.csv").read_text()
     assert (run_dir / "report.md").exists()
-    # executed about its own goal (sim.anchor=goal): on the writing plane, inside the envelope
+    # executed about its own goal (sim.anchor=lowest): on the writing plane, inside the envelope
     nn = {
         m: float(v)
         for _, case, method, m, v in (r.split(",") for r in scores.splitlines()[1:])
         if case == "touch_session" and method == "incremental_nn"
     }
     assert nn["envelope_violations"] == 0 and nn["rmse_m"] < 5e-4 and nn["completed"] == 1
+    _sized_by_the_demonstration(run_dir, "touch_session")
+
+
+def _sized_by_the_demonstration(run_dir: Path, case: str) -> None:
+    """experiment=own sizes the grid, the DMP and the growth from the demonstration (idmp.sizing)."""
+    t = plan_contract.load_aligned(run_dir / "align")[demo_id(case, 0)].t
+    assert len(t) == samples_for(t[-1])
+    dmp = idmp.load(run_dir / "fit_dmp" / "models" / f"{case}.dmp.npz")
+    n = sizing.kernels_for(t[-1])
+    assert (dmp.n_kernels, dmp.K, dmp.D) == (n, *sizing.gains_for(n))
+    skill = idmp.load(run_dir / "grow_idmp" / "skills" / f"{case}.idmp.npz")
+    assert skill.criterion == "rms" and skill.tol == 2.5e-4
+    reached = skill.errors_[-1] < skill.tol
+    assert reached or skill.n_increments_ == sizing.increments_for(n)
+    assert (skill.errors_[:-1] >= skill.tol).all()  # it grew only while the tolerance was not met
 
 
 def test_make_data_as_typed(tmp_path: Path) -> None:

@@ -65,9 +65,8 @@ def test_user_keys_for_their_own_bags() -> None:
     "override, message",
     [
         ("dmp.n_kernal=5", "n_kernal"),
-        ("dmp.n_kernels=abc", "abc"),
         ("idmp.zeta=tanh", "tanh"),
-        ("dmp.K=stiff", "stiff"),
+        ("dmp.o=fast", "fast"),
     ],
 )
 def test_bad_overrides_are_refused_by_hydra(override: str, message: str) -> None:

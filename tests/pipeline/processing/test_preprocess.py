@@ -53,6 +53,19 @@ def test_derivatives_are_consistent_with_position():
     assert_allclose(a.xdd, np.gradient(a.xd, a.t, axis=0), atol=2e-2 * np.abs(a.xdd).max())
 
 
+@pytest.mark.parametrize("motion_s", [2.0, 15.0, 40.0])
+def test_an_auto_grid_has_100_points_per_second_of_motion(motion_s: float) -> None:
+    t = np.arange(int((motion_s + 2.0) * 1000) + 1) * 1e-3
+    x = motion_profile(t, 1.0, 1.0 + motion_s, np.zeros(3), np.array([0.1, 0.05, 0.0]))
+    a = align(_demo(t, x), AlignParams(n_samples="auto"))
+    # the duration kept: the motion less the slow ends of a minimum-jerk profile, cut with the rests
+    assert 0.9 * motion_s < a.t[-1] <= motion_s
+    n = len(a.t)
+    assert n == max(1000, int(np.ceil(100 * a.t[-1])) + 1)
+    assert n == 1000 if motion_s == 2.0 else n > 100 * 0.9 * motion_s
+    assert_allclose(np.diff(a.t), a.t[-1] / (n - 1), rtol=1e-9)
+
+
 def test_idle_time_is_trimmed():
     t = np.arange(3000) * 1e-3
     x = motion_profile(t, 0.8, 2.0, np.zeros(3), np.array([0.1, 0.0, 0.0])) + np.random.default_rng(0).normal(
