@@ -94,6 +94,15 @@ class RunEntry:
     reused_from : str or None
         ``incremental_nn``: the trajectory whose learned network this run started from
         (``"stored skill"``: the network stored with the skill the run grows).
+    time_scale : float
+        How many times slower than planned the skill was executed, to keep the nominal torque within
+        ``sim.torque_budget`` (``sim.time_scaling``; 1: as planned).
+    peak_torque : float or None
+        The largest nominal joint torque of the plan as executed, N m (None in a summary written before
+        it was recorded).
+    pen_bound : float or None
+        ``controller.pen_bound``: the envelope was fitted to the plan so that inside it the pen is within
+        this distance of the plan, m (None: the fixed envelope of ``controller.envelope``).
     """
 
     case: str
@@ -111,6 +120,9 @@ class RunEntry:
     collisions: int
     centres: int
     reused_from: str | None
+    time_scale: float = 1.0
+    peak_torque: float | None = None
+    pen_bound: float | None = None
 
 
 def target_case(skill: str, k: int) -> str:

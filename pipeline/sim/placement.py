@@ -16,11 +16,24 @@ from numpy.typing import ArrayLike
 
 class Anchor(enum.StrEnum):
     """Which task point ``sim.placement`` puts at its translation: the task frame's origin (the committed
-    data: LASA ends there, the letters and the obstacle task start there), or each skill's own goal
-    (recordings in a device's frame, whose origin is somewhere inside the device)."""
+    data: LASA ends there, the letters and the obstacle task start there), each skill's own goal
+    (recordings in a device's frame, whose origin is somewhere inside the device), or that goal lowered
+    to the plan's lowest point (``lowest``: a demonstration recorded in the air, whose strokes go below
+    its goal, is executed above the writing plane, touching it only where it comes lowest)."""
 
     origin = "origin"
     goal = "goal"
+    lowest = "lowest"
+
+    def point(self, goal: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """The task point of a plan ``x`` (T, 3) towards ``goal`` that goes to the placement's
+        translation."""
+        if self is Anchor.origin:
+            return np.zeros(3)
+        goal = np.array(goal, dtype=float)
+        if self is Anchor.lowest:
+            goal[2] = float(np.min(x[:, 2]))
+        return goal
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,9 @@ same controller from an empty network every time, the comparison that shows what
 
 Every plan is checked against the arm's workspace before anything is simulated; an unreachable point
 is a :class:`UnreachableTargetError` naming case, sample, time and point (the app prints it, exit 2).
+So is its torque: a plan whose nominal joint torque exceeds ``sim.torque_budget`` of ``sim.tau_max``
+is a :class:`TooFastError` saying by how much, or with ``sim.time_scaling`` executed that many times
+slower (:mod:`pipeline.sim.time_scaling`; the run entry's ``time_scale``).
 Artifacts: :mod:`pipeline.contracts.runs`.
 """
 
@@ -35,7 +38,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from idmp.control import ControllerKind, Envelope, IncrementalRBF
+from idmp.control import ControllerKind, Envelope, IncrementalRBF, NNGains, fit_envelope
 from idmp.control import make_controller as make_library_controller
 from pipeline.config import ControllerConfig, Goals, SceneKind, SimConfig
 from pipeline.contracts import models, rollouts, runs
@@ -51,9 +54,10 @@ from pipeline.runtime.errors import DataError
 from pipeline.runtime.parallel import map_ordered
 from pipeline.sim import ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse
 from pipeline.sim.arm import nominal_model
-from pipeline.sim.phantom_kinematics import UnreachableError
+from pipeline.sim.phantom_kinematics import UnreachableError, jacobian
 from pipeline.sim.placement import Anchor
 from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
+from pipeline.sim.time_scaling import TorqueDemand, nominal_torque, stretched_times, torque_demand
 from pipeline.sim.world import CommandedPlan, commanded_plan
 from pipeline.stages.simulate import rerun_tab as sim_views
 
@@ -66,6 +70,10 @@ ROOT = "/sim"
 
 class UnreachableTargetError(DataError):
     """A planned point outside the arm's reachable workspace (found before any simulation)."""
+
+
+class TooFastError(DataError):
+    """A plan whose nominal torque exceeds the budget, refused before any simulation."""
 
 
 @dataclass
@@ -158,9 +166,13 @@ def trajectories(ctx: StageContext) -> tuple[list[Trajectory], list[str]]:
         else:
             y = as3d(r.y)
             out.append(Trajectory(task.case, task.case, r.t, y, y[-1].copy(), h))
-    if sim.anchor is Anchor.goal:  # each skill's task frame moved to its goal (recordings in a device frame)
-        out = [dataclasses.replace(tr, x=tr.x - tr.goal, goal=np.zeros(3)) for tr in out]
+    if sim.anchor is not Anchor.origin:  # recordings in a device frame: each skill moved to its own anchor
+        out = [_anchored(tr, sim.anchor.point(tr.goal, tr.x)) for tr in out]
     return select_cases(out, sim.cases)
+
+
+def _anchored(traj: Trajectory, point: np.ndarray) -> Trajectory:
+    return dataclasses.replace(traj, x=traj.x - point, goal=traj.goal - point)
 
 
 def make_scene(traj: Trajectory, sim: SimConfig) -> WritingPlane | ObstacleScene:
@@ -226,25 +238,25 @@ class Done:
 
 def _execute_one(
     ctx: StageContext,
-    traj: Trajectory,
+    fp: FittedPlan,
     scene: Any,
     method: Controller,
     model: Any,
     network: Any,
     commanded: CommandedPlan,
 ) -> Any:
-    sim = ctx.cfg.sim
+    sim, traj = ctx.cfg.sim, fp.traj
     try:
         return execute(
             traj.t,
             traj.x,
             scene=scene,
-            controller=make_controller(method, ctx.cfg.controller, network),
+            controller=make_controller(method, fp.controller, network),
             placement=make_placement(sim),
             dt=sim.dt,
             progress=ctx.progress and ctx.jobs == 1,
             model=model,
-            envelope=Envelope(**dataclasses.asdict(ctx.cfg.controller.envelope)),
+            envelope=Envelope(**dataclasses.asdict(fp.controller.envelope)),
             q0_offset=np.asarray(sim.q0_offset),
             tau_max=sim.tau_max,
             stop_on_violation=sim.stop_on_violation,
@@ -275,38 +287,121 @@ def _commanded(ctx: StageContext, traj: Trajectory) -> CommandedPlan:
     return commanded_plan(traj.t, traj.x, make_scene(traj, sim), make_placement(sim), sim.dt, _geometry())
 
 
-def plan_terms(ctx: StageContext, traj: Trajectory) -> tuple[bytes, Terms]:
-    """The nominal model's terms along a trajectory's commanded joint plan (what the controllers'
-    ``prepare`` asks the model for), computed once for every process that executes it."""
+@dataclass
+class FittedPlan:
+    """A trajectory as it will be executed (slowed down where ``sim.time_scaling`` had to), its
+    nominal model terms, the torque it asks for, and the controller settings it is executed with (the
+    envelope fitted to it with ``controller.pen_bound``)."""
+
+    traj: Trajectory
+    key: bytes
+    terms: Terms
+    demand: TorqueDemand
+    scale: float
+    controller: ControllerConfig
+
+
+def _terms_and_demand(
+    ctx: StageContext, traj: Trajectory
+) -> tuple[CommandedPlan, bytes, Terms, TorqueDemand]:
     sim = ctx.cfg.sim
     cp = _commanded(ctx, traj)
-    return plan_key(cp.q, cp.qd), _nominal(sim.model_error, sim.model_seed).terms(cp.q, cp.qd)
+    terms = _nominal(sim.model_error, sim.model_seed).terms(cp.q, cp.qd)
+    M, C, G = terms
+    demand = torque_demand(cp.t, M, C, G, cp.qd, cp.qdd, sim.torque_budget * sim.tau_max)
+    return cp, plan_key(cp.q, cp.qd), terms, demand
+
+
+def fitted_controller(
+    controller: ControllerConfig, sim: SimConfig, cp: CommandedPlan, terms: Terms
+) -> ControllerConfig:
+    """``controller`` with its envelope and barrier gain fitted to the plan (``controller.pen_bound``;
+    :func:`idmp.control.fit_envelope`), or as it is without a bound."""
+    if controller.pen_bound is None:
+        return controller
+    tau, _ = nominal_torque(*terms, cp.qd, cp.qdd)
+    envelope, gains = fit_envelope(
+        jacobian(cp.q, _geometry()),
+        tau,
+        controller.pen_bound / make_placement(sim).scale,  # the bound in the task frame, the arm's metres
+        model_error=sim.model_error,
+        envelope=Envelope(**dataclasses.asdict(controller.envelope)),
+        gains=NNGains(**{k: v for k, v in dataclasses.asdict(controller.nn).items() if k != "n_lattice"}),
+        initial_error=np.asarray(sim.q0_offset),
+    )
+    fields = {f.name for f in dataclasses.fields(controller.envelope)}
+    fitted_env = dataclasses.replace(
+        controller.envelope, **{k: v for k, v in dataclasses.asdict(envelope).items() if k in fields}
+    )
+    return dataclasses.replace(
+        controller, envelope=fitted_env, nn=dataclasses.replace(controller.nn, k_b=gains.k_b)
+    )
+
+
+def fit_plan(ctx: StageContext, traj: Trajectory) -> FittedPlan:
+    """The nominal model's terms along a trajectory's commanded joint plan (what the controllers'
+    ``prepare`` asks the model for), computed once for every process that executes it, its torque
+    demand, and the controller fitted to it; with ``sim.time_scaling``, a plan above the budget is
+    stretched (rounded up to 1 %) first."""
+    sim = ctx.cfg.sim
+    cp, key, terms, demand = _terms_and_demand(ctx, traj)
+    scale = 1.0
+    if not demand.within and sim.time_scaling and np.isfinite(demand.scale):
+        scale = float(np.ceil(demand.scale * 100.0) / 100.0)
+        traj = dataclasses.replace(traj, t=stretched_times(traj.t, scale))
+        cp, key, terms, demand = _terms_and_demand(ctx, traj)
+    return FittedPlan(traj, key, terms, demand, scale, fitted_controller(ctx.cfg.controller, sim, cp, terms))
+
+
+def check_torques(plans: list[FittedPlan], sim: SimConfig) -> None:
+    """Every plan within the torque budget as it will be executed, or an error saying which is too fast,
+    where, and by how much -- before any simulation."""
+    for fp in plans:
+        d = fp.demand
+        if d.within:
+            continue
+        duration = float(fp.traj.t[-1] - fp.traj.t[0])
+        where = (
+            f"simulate: case {fp.traj.case!r}: the plan needs {d.peak:.3g} N m at joint {d.joint} "
+            f"(t = {d.time:.3f} s), above sim.torque_budget x sim.tau_max = {sim.torque_budget:g} x "
+            f"{sim.tau_max:g} = {d.budget:.3g} N m"
+        )
+        if not np.isfinite(d.scale):
+            raise TooFastError(
+                f"{where}; gravity alone exceeds the budget there, so no slower execution can follow it: "
+                "raise sim.tau_max or sim.torque_budget, or move the task (sim.placement)"
+            )
+        raise TooFastError(
+            f"{where}: it is {d.scale:.2f} times too fast (its {duration:.2f} s would need "
+            f"{d.scale * duration:.2f} s); set sim.time_scaling=true to execute it that much slower, "
+            "or raise sim.tau_max"
+        )
 
 
 def run_group(
     ctx: StageContext,
-    trajs: list[Trajectory],
+    plans: list[FittedPlan],
     methods: list[Controller],
     carry: bool,
-    terms: list[tuple[bytes, Terms]],
     initial: dict[str, np.ndarray] | None = None,
 ) -> list[Done]:
-    """Execute every (trajectory, controller) of the group, trajectory by trajectory, with the nominal
-    model and the plans' ``terms``; ``carry``: each run starts from the network the run before it
+    """Execute every (trajectory, controller) of the group, plan by plan, with the nominal model and the
+    plans' ``terms``; ``carry``: each run starts from the network the run before it
     learned (``incremental_nn``, skill to skill), the first from ``initial`` (a stored skill's network,
     as :meth:`idmp.control.IncrementalRBF.state` gave it) if given."""
     sim = ctx.cfg.sim
     model = _nominal(sim.model_error, sim.model_seed)
-    for key, known in terms:
-        model.add(key, known)
+    for fp in plans:
+        model.add(fp.key, fp.terms)
     done: list[Done] = []
     carried: Any = None if initial is None else IncrementalRBF.from_state(initial)
     previous: str | None = None if initial is None else STORED
-    for traj in trajs:
+    for fp in plans:
+        traj = fp.traj
         commanded = _commanded(ctx, traj)  # once for all its controllers
         for method in methods:
             scene = make_scene(traj, sim)
-            res = _execute_one(ctx, traj, scene, method, model, carried if carry else None, commanded)
+            res = _execute_one(ctx, fp, scene, method, model, carried if carry else None, commanded)
             # the goal as commanded: on the plane the pen is pressed press_depth into it, as on the path
             goal = scene.command(traj.goal[None])[0]
             flags = {
@@ -336,12 +431,16 @@ def run_group(
                 collisions=int(res.collisions),
                 centres=network.n_centres if network is not None else 0,
                 reused_from=previous if carry and carried is not None else None,
+                time_scale=fp.scale,
+                peak_torque=fp.demand.peak,
+                pen_bound=fp.controller.pen_bound,
             )
             message = (
                 f"{traj.case} {method.value}: {len(res.t)} steps, RMSE "
                 f"{res.metrics.get('cartesian_rmse_plan', float('nan')) * 1e3:.3f} mm, "
                 f"{'violated the envelope' if res.violated else 'inside the envelope'}"
-                f"{'' if res.completed else (', DIVERGED' if res.diverged else ', stopped early')}, "
+                f"{'' if res.completed else (', DIVERGED' if res.diverged else ', stopped early')}"
+                f"{f', {fp.scale:g} x slower than planned' if fp.scale != 1.0 else ''}, "
                 f"{res.wall_time:.2f} s (RTF {res.rtf:.1f})"
             )
             timing = {"wall_s": res.wall_time, "rtf": res.rtf}
@@ -372,23 +471,36 @@ def run(ctx: StageContext) -> list[Path]:
     # one to the next) first, so it starts at once, then every trajectory's other controllers.
     chained = [m for m in methods if m is Controller.incremental_nn]
     others = [m for m in methods if m is not Controller.incremental_nn]
-    # The nominal model's terms of each plan, computed once (they cost more than a run) for all groups.
-    terms = map_ordered(
-        plan_terms,
+    # The nominal model's terms of each plan, computed once (they cost more than a run) for all groups,
+    # and the torque each plan asks for, checked before anything runs.
+    plans = map_ordered(
+        fit_plan,
         [(ctx, traj) for traj in trajs],
         jobs=ctx.jobs,
         desc="simulate: plan terms",
         unit="plan",
         enabled=ctx.progress,
     )
+    check_torques(plans, sim)
+    for fp in plans:
+        if fp.scale != 1.0:
+            log.info(
+                "simulate: %s: executed %g times slower than planned (nominal torque %.3g -> %.3g N m, "
+                "budget %.3g N m)",
+                fp.traj.case,
+                fp.scale,
+                fp.demand.peak * fp.scale**2,
+                fp.demand.peak,
+                fp.demand.budget,
+            )
     initial = models.load_stored_network(ctx.input("fit_dmp"))
     if initial is not None:
         log.info(
             "simulate: incremental_nn starts from the stored skill's network (%d centres)",
             len(initial["centres"]),
         )
-    groups = ([(ctx, trajs, chained, True, terms, initial)] if chained and trajs else []) + (
-        [(ctx, [traj], others, False, [known]) for traj, known in zip(trajs, terms)] if others else []
+    groups = ([(ctx, plans, chained, True, initial)] if chained and plans else []) + (
+        [(ctx, [fp], others, False) for fp in plans] if others else []
     )
     results = map_ordered(
         run_group, groups, jobs=ctx.jobs, desc="simulate", unit="group", enabled=ctx.progress
