@@ -78,6 +78,22 @@ def publish_results(rd: RunDir) -> None:
     artifacts.save_text(dst, relocate(text, "report/"))
 
 
+def log_summary(rd: RunDir) -> None:
+    """The run's last log line: where its report is and whether every run kept its envelope (a
+    violation must not pass as a "completed" run in a log nobody reads to the end)."""
+    if not rd.is_complete("score"):
+        return
+    line = scores.envelope_summary(scores.read(rd.stage_dir("score") / scores.SCORES))
+    report = rd.path / report_contract.REPORT
+    where = f"report {report}" if report.exists() else f"scores {rd.path / scores.SCORES}"
+    if line is None:
+        log.info("summary: %s", where)
+    elif line.startswith("every run"):
+        log.info("summary: %s; %s", where, line)
+    else:
+        log.warning("summary: %s; %s", where, line)
+
+
 def execute(
     cfg: DictConfig, run_path: Path, recording_id: str, search: list[Path], *, in_parallel_sweep: bool = False
 ) -> list[str]:
@@ -120,6 +136,7 @@ def execute(
                 )
         finally:
             publish_results(rd)
+    log_summary(rd)
     return names
 
 

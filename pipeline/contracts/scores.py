@@ -4,7 +4,9 @@
     columns exactly :data:`COLUMNS`; values written with ``repr`` so they round-trip exactly.  The
     experiments' checks (style MSE ratios, interpolation steps, plan clearance) are rows too.
 ``metrics.json``
-    flat numbers for DVC: ``<method>/<metric>`` (mean over cases) and ``<case>/<method>/<metric>``.
+    flat numbers for DVC: ``<method>/<metric>`` (mean over cases) and ``<case>/<method>/<metric>``;
+    with simulated runs also :data:`VIOLATIONS`, the envelope violations of all runs together, and
+    :data:`RUNS_OUTSIDE`, the runs with at least one (a count a sweep or a CI check can hold to 0).
 ``timings.json``
     wall times of fits, growth and simulated runs: kept out of the scores, so the same config gives
     the same ``scores.csv``, value for value.
@@ -26,6 +28,10 @@ TIMINGS = "timings.json"
 COLUMNS = ("experiment", "case", "method", "metric", "value")
 #: The trajectory metrics the recordings draw as bar charts (a run's score tab, a sweep's compare.rrd).
 CHARTED = ("mse_mm2", "max_dev_mm", "dtw_mm")
+#: The run metric counting a run's envelope violations, and metrics.json's totals of it.
+ENVELOPE = "envelope_violations"
+VIOLATIONS = "envelope_violations"
+RUNS_OUTSIDE = "runs_outside_envelope"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -69,7 +75,33 @@ def flat_metrics(rows: Sequence[Score]) -> dict[str, float]:
         out[f"{r.case}/{r.method}/{r.metric}"] = r.value
         by_key.setdefault(f"{r.method}/{r.metric}", []).append(r.value)
     means = {k: float(np.mean(v)) for k, v in by_key.items()}
-    return {**dict(sorted(means.items())), **dict(sorted(out.items()))}
+    counts = [r.value for r in rows if r.metric == ENVELOPE]
+    totals = (
+        {VIOLATIONS: float(sum(counts)), RUNS_OUTSIDE: float(sum(c > 0 for c in counts))} if counts else {}
+    )
+    return {**(totals if counts else {}), **dict(sorted(means.items())), **dict(sorted(out.items()))}
+
+
+def envelope_summary(rows: Sequence[Score]) -> str | None:
+    """One line on the runs' envelopes, for the end of a run's log: ``"every run of 2 stayed inside its
+    envelope"`` or ``"1 of 2 runs left its envelope: pd on case 'x' (1 violation, 21.1 s outside,
+    peak 3.05 x the bound)"``; None without simulated runs."""
+    runs = {(r.case, r.method): {} for r in rows if r.metric == ENVELOPE}
+    if not runs:
+        return None
+    for r in rows:
+        if (r.case, r.method) in runs:
+            runs[(r.case, r.method)][r.metric] = r.value
+    outside = [(key, m) for key, m in runs.items() if m[ENVELOPE] > 0]
+    if not outside:
+        return f"every run of {len(runs)} stayed inside its envelope"
+    nan = float("nan")
+    shown = "; ".join(
+        f"{method} on case {case!r} ({m[ENVELOPE]:.0f} violation(s), {m.get('violation_s', nan):.2f} s "
+        f"outside, peak {m.get('envelope_max_frac', nan):.2f} x the bound)"
+        for (case, method), m in outside
+    )
+    return f"{len(outside)} of {len(runs)} runs left their envelope: {shown}"
 
 
 def pivot(rows: Sequence[Score], metric: str) -> dict[str, dict[str, float]]:

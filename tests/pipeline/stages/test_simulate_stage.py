@@ -90,8 +90,13 @@ def test_weights_are_carried_and_scores_are_reproducible(inprocess: InProcess) -
     assert (run_dir / "scores.csv").read_bytes() == before
 
 
-def test_too_tight_envelope_is_recorded_as_a_violation(inprocess: InProcess) -> None:
-    run_dir = inprocess("tight", "stage=all", "controller.envelope.v0=1e-4", "controller.envelope.vinf=1e-5")
+def test_too_tight_envelope_is_recorded_as_a_violation(
+    inprocess: InProcess, caplog: pytest.LogCaptureFixture
+) -> None:
+    with caplog.at_level("INFO"):
+        run_dir = inprocess(
+            "tight", "stage=all", "controller.envelope.v0=1e-4", "controller.envelope.vinf=1e-5"
+        )
     rows = _rows(run_dir)
     for method in ("pd", "incremental_nn"):
         assert _value(rows, "Angle", method, "envelope_violations") >= 1
@@ -101,6 +106,14 @@ def test_too_tight_envelope_is_recorded_as_a_violation(inprocess: InProcess) -> 
     assert all(math.isfinite(float(r["value"])) for r in rows)
     summary = json.loads((run_dir / "simulate" / "summary.json").read_text())["runs"]
     assert all(r["violated"] and not r["diverged"] for r in summary)
+    # where a user sees it: a count in metrics.json, and the run log's last line, a warning
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    counts = [_value(rows, "Angle", m, "envelope_violations") for m in ("pd", "incremental_nn")]
+    assert metrics["envelope_violations"] == sum(counts) >= 2 and metrics["runs_outside_envelope"] == 2
+    last = caplog.records[-1]
+    assert last.levelname == "WARNING" and last.getMessage().startswith(f"summary: report {run_dir}")
+    assert "2 of 2 runs left their envelope: pd on case 'Angle' (" in last.getMessage()
+    assert "incremental_nn on case 'Angle'" in last.getMessage() and "x the bound)" in last.getMessage()
 
 
 def test_unreachable_plan_is_a_clean_error_before_any_simulation(pipeline: Pipeline) -> None:
