@@ -66,6 +66,7 @@ align:
   savgol_order: 3
 dmp:
   n_kernels: 20
+  auto_tol: 0.00035
   K: 156.25
   D: 25.0
   o: 4.6

@@ -199,9 +199,11 @@ AlignConfig = AlignParams
 class DMPConfig:
     """Hyper-parameters of the DMP (1)-(5) and of DMP+ (:class:`idmp.DMP`, :class:`idmp.DMPPlus`)."""
 
-    # auto: idmp.sizing.kernels_for the demonstration's duration; K, D auto: idmp.sizing.gains_for the
+    # auto: the fewest kernels within dmp.auto_tol (idmp.sizing.fewest_kernels); K, D auto: gains_for the
     # kernel count (int | float: a command line's K=5000 is an int).
     n_kernels: int | str = sized(idmp.DMP, "n_kernels", bad=0)
+    # n_kernels=auto: the fewest kernels whose DMP is within this RMS deviation of the demonstration (m).
+    auto_tol: float = ranged(3.5e-4, positive("m"))
     K: int | float | str = sized(idmp.DMP, "K", bad=0.0)
     D: int | float | str = sized(idmp.DMP, "D", bad=0.0)
     o: float = checked(idmp.DMP, "o", bad=0.0)

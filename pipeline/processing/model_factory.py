@@ -5,10 +5,12 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
+import idmp
 from idmp import sizing
 
 
@@ -44,19 +46,37 @@ def generalise(model: Any, t: np.ndarray, start: np.ndarray, targets: np.ndarray
     return np.stack([np.asarray(model.rollout(t, x0=start, g=g, tau=tau)) for g in targets])
 
 
-def sized_dmp(section: Any, duration: float, n_kernels: int | None = None) -> dict[str, Any]:
-    """``n_kernels``, ``K`` and ``D`` of the ``dmp`` section for a demonstration of ``duration``
-    seconds, each ``auto`` resolved by :mod:`idmp.sizing` (``n_kernels`` given: that count instead of
-    the section's, a task's or an equal-parameter DMP's).
+def sized_dmp(section: Any, demos: Sequence[Any], n_kernels: int | None = None) -> dict[str, Any]:
+    """``n_kernels``, ``K`` and ``D`` of the ``dmp`` section for the demonstrations ``demos`` (records
+    with ``t, x, xd, xdd``), each ``auto`` resolved by :mod:`idmp.sizing` (``n_kernels`` given: that
+    count instead of the section's, a task's or an equal-parameter DMP's).
 
-    ``K = auto``: :func:`idmp.sizing.gains_for` the kernel count; ``D = auto``: critically damped,
-    :math:`2\\sqrt{K}`, whatever ``K`` is.
+    ``n_kernels = auto``: :func:`auto_kernels`; ``K = auto``: :func:`idmp.sizing.gains_for` the kernel
+    count; ``D = auto``: critically damped, :math:`2\\sqrt{K}`, whatever ``K`` is.
     """
     n = section.n_kernels if n_kernels is None else n_kernels
-    n = sizing.kernels_for(duration) if n == sizing.AUTO else int(n)
+    n = auto_kernels(section, demos) if n == sizing.AUTO else int(n)
+    return {"n_kernels": n, **_gains(section, n)}
+
+
+def _gains(section: Any, n: int) -> dict[str, float]:
     K = sizing.gains_for(n)[0] if section.K == sizing.AUTO else float(section.K)
     D = 2.0 * math.sqrt(K) if section.D == sizing.AUTO else float(section.D)
-    return {"n_kernels": n, "K": K, "D": D}
+    return {"K": K, "D": D}
+
+
+def auto_kernels(section: Any, demos: Sequence[Any]) -> int:
+    """The kernel count of ``dmp.n_kernels = auto``: the fewest on :func:`idmp.sizing.kernel_ladder`
+    whose DMP (with the section's gains, ``auto`` ones following the count) reproduces ``demos`` within
+    ``dmp.auto_tol`` RMS, up to :func:`idmp.sizing.kernels_for` their mean duration."""
+    duration = float(np.mean([d.t[-1] - d.t[0] for d in demos]))
+
+    def build(n: int) -> idmp.DMP:
+        return make(idmp.DMP, section, n_kernels=n, **_gains(section, n))
+
+    fields = [[getattr(d, f) for d in demos] for f in ("t", "x", "xd", "xdd")]
+    best = sizing.fewest_kernels(build, *fields, tol=section.auto_tol, maximum=sizing.kernels_for(duration))
+    return int(best.n_kernels)
 
 
 def increments_cap(max_increments: int | str, n_kernels: int) -> int:

@@ -29,12 +29,13 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 import idmp
+from idmp.sizing import AUTO
 from pipeline.contracts import models, rollouts
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.plan import Kind
 from pipeline.contracts.rollouts import Method, Rollout, method_label
 from pipeline.contracts.stage import StageConfig, StageContext
-from pipeline.processing.model_factory import make, rollout_to, sized_dmp
+from pipeline.processing.model_factory import auto_kernels, make, rollout_to, sized_dmp
 from pipeline.processing.preprocess import AlignedDemo
 from pipeline.runtime import artifacts
 from pipeline.runtime.progress import progress
@@ -61,11 +62,11 @@ LINEAGE = "lineage.json"
 
 
 def fit(cls: type, dmp_cfg: DMPConfig, demos: Sequence[AlignedDemo], **override: Any) -> tuple[Any, float]:
-    """A model of ``cls`` fitted to one or several aligned demonstrations, and its wall time; a size
-    of ``auto`` is that of their mean duration (:func:`~pipeline.processing.model_factory.sized_dmp`)."""
+    """A model of ``cls`` fitted to one or several aligned demonstrations, and its wall time; ``auto``
+    gains follow the kernel count (:func:`~pipeline.processing.model_factory.sized_dmp`), which
+    ``override`` gives when the section's is ``auto``."""
     start = time.perf_counter()
-    duration = float(np.mean([d.t[-1] - d.t[0] for d in demos]))
-    size = sized_dmp(dmp_cfg, duration, override.pop("n_kernels", None))
+    size = sized_dmp(dmp_cfg, demos, override.pop("n_kernels", None))
     model = make(cls, dmp_cfg, **size, **override)
     if len(demos) == 1:
         (d,) = demos
@@ -128,10 +129,15 @@ def run(ctx: StageContext) -> list[Path]:
         outputs.append(artifacts.save_json(ctx.out / LINEAGE, lineage_of(ctx.cfg.skills, stored)))
     for task in progress(plan.tasks, desc="fit_dmp", unit="case", enabled=ctx.progress):
         target = aligned[task.target]
+        # dmp.n_kernels=auto: sized once per task, on the base's demonstrations, for every model of it
+        n_kernels = task.n_kernels
+        if n_kernels is None and dmp_cfg.n_kernels == AUTO and stored is None:
+            n_kernels = auto_kernels(dmp_cfg, [aligned[k] for k in task.base])
+            log.info("fit_dmp: %s: %d kernels (dmp.n_kernels=auto)", task.case, n_kernels)
         for placement in placements:
             over: dict[str, Any] = {"placement": placement}
-            if task.n_kernels is not None:
-                over["n_kernels"] = task.n_kernels
+            if n_kernels is not None:
+                over["n_kernels"] = n_kernels
             file = models.base_model_file(task.base_name, placement, first=placement == placements[0])
             if file not in bases and stored is not None:  # the stored skill is the base: nothing fitted
                 bases[file] = (stored.model(), 0.0)

@@ -192,7 +192,7 @@ def _grow_task(
         if plan.kind is Kind.self:
             n_equal = 2 * n + skill.n_increments_
             start = time.perf_counter()
-            size = sized_dmp(ctx.cfg.dmp, float(t[-1] - t[0]), n_kernels=n_equal)
+            size = sized_dmp(ctx.cfg.dmp, [demo], n_kernels=n_equal)
             equal = make(idmp.DMP, ctx.cfg.dmp, **size, placement=placement).fit(t, x, xd, xdd)
             y = rollout_to(equal, t, x)
             fit_s = time.perf_counter() - start

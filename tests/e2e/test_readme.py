@@ -19,6 +19,7 @@ import sys
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import idmp
@@ -223,15 +224,23 @@ def test_own_touch_bag_as_typed(tmp_path: Path) -> None:
 
 def _sized_by_the_demonstration(run_dir: Path, case: str) -> None:
     """experiment=own sizes the grid, the DMP and the growth from the demonstration (idmp.sizing)."""
-    t = plan_contract.load_aligned(run_dir / "align")[demo_id(case, 0)].t
+    demo = plan_contract.load_aligned(run_dir / "align")[demo_id(case, 0)]
+    t, x = demo.t, demo.x
     assert len(t) == samples_for(t[-1])
     dmp = idmp.load(run_dir / "fit_dmp" / "models" / f"{case}.dmp.npz")
-    n = sizing.kernels_for(t[-1])
-    assert (dmp.n_kernels, dmp.K, dmp.D) == (n, *sizing.gains_for(n))
+    n = dmp.n_kernels
+    assert (dmp.K, dmp.D) == sizing.gains_for(n)
+    ladder = sizing.kernel_ladder(sizing.kernels_for(t[-1]))
+
+    def rms(k: int) -> float:  # the DMP of k kernels refitted here, as the preset builds it
+        K, D = sizing.gains_for(k)
+        y = idmp.DMP(k, K=K, D=D).fit(t, x, demo.xd, demo.xdd).rollout(t)
+        return float(np.sqrt(np.mean(np.sum((y - x) ** 2, axis=1))))
+
+    assert n in ladder and rms(n) <= 3.5e-4 < (rms(ladder[ladder.index(n) - 1]) if n > 20 else 1.0)
     skill = idmp.load(run_dir / "grow_idmp" / "skills" / f"{case}.idmp.npz")
     assert skill.criterion == "rms" and skill.tol == 2.5e-4
-    reached = skill.errors_[-1] < skill.tol
-    assert reached or skill.n_increments_ == sizing.increments_for(n)
+    assert skill.errors_[-1] < skill.tol or skill.n_increments_ == sizing.increments_for(n)
     assert (skill.errors_[:-1] >= skill.tol).all()  # it grew only while the tolerance was not met
 
 

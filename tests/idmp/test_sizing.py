@@ -16,10 +16,10 @@ from idmp import sizing
 
 @pytest.mark.parametrize(
     "duration, expected",
-    [(0.5, 20), (4.0, 20), (4.01, 21), (21.54, 108), (60.0, 300)],
+    [(0.5, 20), (1.0, 20), (1.01, 21), (21.54, 431), (60.0, 1200)],
 )
 def test_kernels_per_second_with_the_papers_count_as_the_floor(duration: float, expected: int) -> None:
-    assert sizing.kernels_for(duration) == expected == max(20, math.ceil(5 * duration - 1e-9))
+    assert sizing.kernels_for(duration) == expected == max(20, math.ceil(20 * duration - 1e-9))
 
 
 def test_kernels_for_takes_its_rate_and_floor() -> None:
@@ -52,8 +52,16 @@ def test_gains_are_the_papers_at_20_kernels_and_critically_damped_at_any_count()
         assert_allclose(D**2, 4 * K, rtol=1e-14)
 
 
-def test_increments_cap_is_the_base_kernel_count() -> None:
-    assert [sizing.increments_for(n) for n in (1, 20, 108)] == [1, 20, 108]
+def test_increments_cap_is_a_quarter_of_the_base_kernel_count() -> None:
+    assert [sizing.increments_for(n) for n in (1, 20, 108, 119)] == [1, 5, 27, 30]
+
+
+def test_the_ladder_grows_by_a_quarter_from_the_papers_count_to_its_top() -> None:
+    assert sizing.kernel_ladder(100) == [20, 25, 31, 39, 49, 61, 76, 95, 100]
+    assert sizing.kernel_ladder(20) == [20]
+    assert sizing.kernel_ladder(6, minimum=1) == [1, 2, 3, 4, 5, 6]  # at least one more each step
+    with pytest.raises(idmp.ParameterError, match="1 <= minimum <= maximum, got 20 and 10"):
+        sizing.kernel_ladder(10)
 
 
 def _long_demo() -> tuple[np.ndarray, ...]:
@@ -74,8 +82,7 @@ def test_sized_gains_reproduce_a_long_demonstration_closer_than_the_papers() -> 
     the spring K/tau^2: with the paper's K it is integrated over a 20 s demonstration and drifts
     (0.89 mm RMS), with gains_for(n) it is held (0.24 mm)."""
     t, x, xd, xdd = _long_demo()
-    n = sizing.kernels_for(t[-1])
-    assert n == 100
+    n = 100
     errors = {}
     for name, (K, D) in {"paper": (156.25, 25.0), "sized": sizing.gains_for(n)}.items():
         with warnings.catch_warnings():
@@ -83,3 +90,43 @@ def test_sized_gains_reproduce_a_long_demonstration_closer_than_the_papers() -> 
             dmp = idmp.DMP(n, K=K, D=D).fit(t, x, xd, xdd)
         errors[name] = float(np.sqrt(np.mean(np.sum((dmp.rollout(t) - x) ** 2, axis=1))))
     assert errors["sized"] < 0.5 * errors["paper"], errors
+
+
+def _rms(dmp: idmp.DMP, t: np.ndarray, x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.sum((dmp.rollout(t) - x) ** 2, axis=1))))
+
+
+def _sized(n: int) -> idmp.DMP:
+    K, D = sizing.gains_for(n)
+    return idmp.DMP(n, K=K, D=D)
+
+
+@pytest.mark.filterwarnings("ignore::idmp.DegenerateGoalWarning")
+def test_fewest_kernels_is_the_first_count_on_the_ladder_within_the_tolerance() -> None:
+    t, x, xd, xdd = _long_demo()
+    tol = 2.5e-4
+    dmp = sizing.fewest_kernels(_sized, t, x, xd, xdd, tol=tol, maximum=400)
+    ladder = sizing.kernel_ladder(400)
+    assert dmp.n_kernels in ladder and _rms(dmp, t, x) <= tol
+    for n in ladder[: ladder.index(dmp.n_kernels)]:  # every smaller count, fitted here again, misses it
+        assert _rms(_sized(n).fit(t, x, xd, xdd), t, x) > tol
+    assert (dmp.K, dmp.D) == sizing.gains_for(dmp.n_kernels)
+
+
+@pytest.mark.filterwarnings("ignore::idmp.DegenerateGoalWarning")
+def test_fewest_kernels_returns_the_top_of_the_ladder_when_none_is_close_enough() -> None:
+    t, x, xd, xdd = _long_demo()
+    dmp = sizing.fewest_kernels(_sized, t, x, xd, xdd, tol=1e-9, maximum=40)
+    assert dmp.n_kernels == 40
+    with pytest.raises(idmp.ParameterError, match="tol must be a finite number > 0, got 0"):
+        sizing.fewest_kernels(_sized, t, x, tol=0, maximum=40)
+
+
+@pytest.mark.filterwarnings("ignore::idmp.DegenerateGoalWarning")
+def test_fewest_kernels_measures_several_demonstrations_together() -> None:
+    t, x, xd, xdd = _long_demo()
+    slower = 1.5 * t
+    tol = 3e-4
+    dmp = sizing.fewest_kernels(_sized, [t, slower], [x, x], tol=tol, maximum=400)
+    squared = [np.sum((dmp.rollout(tt, x0=x[0], g=x[-1], tau=tt[-1]) - x) ** 2, axis=1) for tt in (t, slower)]
+    assert np.sqrt(np.mean(np.concatenate(squared))) <= tol
