@@ -34,6 +34,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_sim.py
 	$(PY) bench/bench_speed.py
 	$(PY) bench/bench_pipeline.py
+	$(PY) bench/bench_own_demos.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache
