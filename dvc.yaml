@@ -502,6 +502,7 @@ stages:
     - pipeline/processing/segment.py
     - pipeline/report/__init__.py
     - pipeline/report/accuracy.py
+    - pipeline/report/advice.py
     - pipeline/report/build.py
     - pipeline/report/markdown.py
     - pipeline/report/obstacle.py
@@ -509,6 +510,7 @@ stages:
     - pipeline/report/provenance.py
     - pipeline/report/simulation.py
     - pipeline/report/skill.py
+    - pipeline/report/skill_records.py
     - pipeline/report/styles.py
     - pipeline/robots/__init__.py
     - pipeline/robots/haptic_devices.py

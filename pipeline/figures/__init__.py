@@ -13,8 +13,10 @@ the path; :mod:`pipeline.report` gathers the arrays from the stage artifacts.
 ``obstacle_targets``        experiment 3, Figures 8c/8d: the skills generalised to the nine targets
                             (top, side)
 ``growth``                  every experiment: Algorithm 1's error e per increment
+``own_skill``               one's own skill (``exp.report=skill``): demonstration, skill and executed paths
+                            in the demonstration's frame, and their distance from it over time
 ``log_overview``            ``python -m pipeline.tools.inspect_logs``: a recording's position, button and
-demonstrations
+                            demonstrations
 ``skill_history``           ``python -m pipeline.skills history``: e per increment across a stored skill's
                             versions, and its network size and first-second error per version
 ==========================  ============================================================================

@@ -6,7 +6,9 @@ stage: the skills are read from their files) and writes, into the report stage's
 * the header: experiment, the stages' warnings, the command line, the code's git state, the cases
   and methods;
 * the experiment's section (:mod:`~pipeline.report.accuracy`, :mod:`~pipeline.report.styles` or
-  :mod:`~pipeline.report.obstacle`, by the plan's kind) with its figures;
+  :mod:`~pipeline.report.obstacle`, by the plan's kind) with its figures; or, for a report about one's
+  own skill (``exp.report=skill``: ``experiment=own`` and ``grow``), :mod:`~pipeline.report.own_skill`:
+  the verdict and what to change, first, then the skill's fit, execution and figures;
 * *Growth*: Algorithm 1's e per increment of every grown skill (``growth.png``);
 * the simulation (:mod:`~pipeline.report.simulation`);
 * *Scores*: the trajectory rows of ``scores.csv`` as one table;
@@ -27,6 +29,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from idmp import StopCriterion
+from pipeline.config import ReportKind
 from pipeline.contracts import blends, models, rollouts, scores
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.obstacle import obstacle_skills
@@ -37,7 +40,7 @@ from pipeline.contracts.runs import RunEntry
 from pipeline.contracts.scores import Score
 from pipeline.contracts.stage import StageConfig
 from pipeline.figures import growth
-from pipeline.report import accuracy, obstacle, simulation, skill, styles
+from pipeline.report import accuracy, obstacle, own_skill, simulation, skill, styles
 from pipeline.report.markdown import Section, md_table
 from pipeline.report.provenance import command_line, git_commit, overrides_of
 from pipeline.runtime import artifacts
@@ -56,9 +59,10 @@ def header(
     code, on which cases, with which methods."""
     cases = [t.case for t in plan.tasks]
     more = " ..." if len(cases) > MAX_DETAILED_CASES else ""
+    title = "Skill report" if cfg.exp.report is ReportKind.skill else "Report"
     return "\n".join(
         [
-            f"# Report: experiment `{cfg.exp.name}` ({plan.kind.value})",
+            f"# {title}: experiment `{cfg.exp.name}` ({plan.kind.value})",
             "",
             *([*simulation.warning_lines(warnings), ""] if warnings else []),
             f"- command: `{command_line(overrides_of(run_dir))}`",
@@ -170,7 +174,11 @@ def experiment_section(
     entries: Sequence[RunEntry],
     out: Path,
 ) -> Section:
-    """The section of the plan's kind, its records loaded from the stage directories."""
+    """The section of the plan's kind, its records loaded from the stage directories; a report about
+    one's own skill (``exp.report=skill``) on its demonstrations or a stored skill's session: the
+    skill's section instead of the paper's claims."""
+    if cfg.exp.report is ReportKind.skill and (plan.skill is not None or plan.kind is Kind.self):
+        return own_skill.section(cfg, plan, inputs, fitted, grown, rows, entries, out)
     if plan.skill is not None:
         return skill.section(plan, grown)
     if plan.kind is Kind.self:
