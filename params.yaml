@@ -157,5 +157,6 @@ sim:
     press_depth: null
     contact_tol: 0.0001
     contact_band: 0.005
+    press_ramp: 0.0
   record_hz: 50.0
   first_window: 1.0

@@ -177,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         # Other processes on the cores slow the runs: the wall times say so next to the figures.
         print(f"warning: 1-min load average is {load:.2f} before the benchmark on {os.cpu_count()} CPUs")
     print(
-        f"bounds: IDMP rms <= {IDMP_RMS_MM} mm, IDMP max <= {IDMP_MAX_MM} mm, incremental_nn plan rmse <= "
+        f"bounds: IDMP rms <= {IDMP_RMS_MM} mm, IDMP max <= {IDMP_MAX_MM} mm, incremental_nn rmse <= "
         f"{NN_RMSE_MM} mm and no envelope violation (mm unless named; |tau| as a share of sim.tau_max)"
     )
     print("  ".join(f"{name:>{width}}" for name, width, _ in COLUMNS) + "  verdict")

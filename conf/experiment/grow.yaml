@@ -31,4 +31,6 @@ controller:
 sim:
   cases: null
   anchor: lowest
+  contact:
+    press_ramp: 2.0e-3  # the press faded in over 2 mm above the plane: no step where a stroke comes down
   time_scaling: true  # a plan too fast for the arm's torque is executed slower, not refused

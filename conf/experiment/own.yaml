@@ -26,4 +26,6 @@ controller:
 sim:
   cases: null
   anchor: lowest  # your bags are in the device's frame: each skill is executed about its own goal, the plane under its lowest point
+  contact:
+    press_ramp: 2.0e-3  # the press faded in over 2 mm above the plane: no step where a stroke comes down
   time_scaling: true  # a plan too fast for the arm's torque is executed slower, not refused

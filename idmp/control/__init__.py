@@ -22,7 +22,7 @@ from idmp.control.controllers import (
     weight_rate,
 )
 from idmp.control.envelope import Envelope, active_bound, barrier_feedback, blf_value
-from idmp.control.fitting import fit_envelope, joint_shares
+from idmp.control.fitting import fit_envelope, joint_shares, width_rate
 from idmp.control.rbf import IncrementalRBF
 from idmp.control.tracking_metrics import (
     cartesian_rmse,
@@ -56,6 +56,7 @@ __all__ = [
     "blf_value",
     "fit_envelope",
     "joint_shares",
+    "width_rate",
     "IncrementalRBF",
     "cartesian_rmse",
     "envelope_violations",

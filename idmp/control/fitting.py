@@ -26,6 +26,17 @@ the barrier feedback (43) alone must hold that much at the clip :math:`\xi_{max}
     k_b = \max\Big(k_b^0, \max_i \epsilon \max_t|\hat\tau_i| \, b_i \frac{1 - \xi_{max}^2}{\xi_{max}}\Big),
 
 never below the given gain :math:`k_b^0`.
+
+The adaptation gain follows the plan's speed through the network's input :math:`z = (q_d, \dot q_d)`.
+The plan crosses :math:`r(t) = \|\dot z(t) / w\|` RBF widths :math:`w` a second; a region is learnt
+in about :math:`1/\gamma` (``gamma`` is normalised by the feature energy, ``docs/controller.md``), so
+that it is learnt while the plan is still in it,
+
+.. math:: \gamma = \max\big(\gamma^0, 3 \operatorname{median}_t r(t)\big).
+
+On WPI's Touch recording :math:`r` is about 8 widths a second (the given 20 stays); on 20-60 s of
+quicker strokes about 22, and :math:`\gamma = 66` takes ``incremental_nn``'s tracking RMSE from
+0.10-0.16 to under 0.09 mm (``docs/own-skills.md``).
 """
 
 from __future__ import annotations
@@ -38,7 +49,19 @@ from idmp.control.envelope import Envelope
 from idmp.control.gains import NNGains
 from idmp.errors import ParameterError
 
-__all__ = ["fit_envelope", "joint_shares"]
+__all__ = ["GAMMA_PER_WIDTH_RATE", "fit_envelope", "joint_shares", "width_rate"]
+
+#: :math:`\gamma` per RBF width crossed a second (the 3 of the rule above).
+GAMMA_PER_WIDTH_RATE = 3.0
+
+
+def width_rate(qd: np.ndarray, qdd: np.ndarray, widths: np.ndarray) -> np.ndarray:
+    r"""RBF widths the plan crosses a second, per sample: (T, n), (T, n), (2n,) -> (T,).
+
+    :math:`\|\dot z / w\|` with :math:`\dot z = (\dot q_d, \ddot q_d)`.
+    """
+    zdot = np.hstack([np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float)])
+    return np.linalg.norm(zdot / np.asarray(widths, dtype=float), axis=1)
 
 
 def joint_shares(J: np.ndarray, bound: float) -> np.ndarray:
@@ -71,8 +94,12 @@ def fit_envelope(
     envelope: Envelope,
     gains: NNGains,
     initial_error: np.ndarray | None = None,
+    qd: np.ndarray | None = None,
+    qdd: np.ndarray | None = None,
 ) -> tuple[Envelope, NNGains]:
-    """The envelope that keeps the pen within ``bound`` of the plan, and the barrier gain its torque needs.
+    """The envelope that keeps the pen within ``bound`` of the plan, and the gains the plan needs.
+
+    The barrier gain follows its torque; with ``qd, qdd`` the adaptation gain its speed.
 
     Parameters
     ----------
@@ -89,6 +116,8 @@ def fit_envelope(
         ratio :math:`v_0 / v_\\infty` and the floor of ``k_b``.
     initial_error : (n,), optional
         :math:`e(0)`, rad: the initial width is at least twice it.
+    qd, qdd : (T, n), optional
+        The plan's joint velocities and accelerations: with them ``gamma`` is fitted too.
 
     Returns
     -------
@@ -103,5 +132,8 @@ def fit_envelope(
     xi = gains.xi_max
     needed = model_error * np.abs(np.asarray(tau, dtype=float)).max(axis=0) * b * (1.0 - xi**2) / xi
     k_b = max(float(gains.k_b), float(needed.max()))
+    gamma = float(gains.gamma)
+    if qd is not None and qdd is not None:
+        gamma = max(gamma, GAMMA_PER_WIDTH_RATE * float(np.median(width_rate(qd, qdd, gains.widths))))
     fitted = Envelope(v0=v0, vinf=vinf, kappa=envelope.kappa, k1=k, k2=k.copy())
-    return fitted, dataclasses.replace(gains, k_b=k_b)
+    return fitted, dataclasses.replace(gains, k_b=k_b, gamma=gamma)

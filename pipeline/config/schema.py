@@ -411,6 +411,8 @@ class ContactConfig:
     press_depth: float | None = ranged(None, optional(at_least(0, "m")))
     contact_tol: float = default(WritingPlane, "contact_tol", rule=at_least(0, "m"))
     contact_band: float = default(WritingPlane, "contact_band", rule=at_least(0, "m"))
+    # 0: pressed or not, a step in the command; > 0: the press faded in over this height above the plane.
+    press_ramp: float = default(WritingPlane, "press_ramp", rule=at_least(0, "m"))
 
 
 @dataclass

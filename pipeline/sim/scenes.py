@@ -73,6 +73,13 @@ class WritingPlane:
     contact_band : float
         The contact force is measured only for plan samples below this height (m); elsewhere the pen
         cannot touch the plane and the query is skipped. Default 5e-3.
+    press_ramp : float
+        Height over ``contact_tol`` across which the press is faded in, m.  Default 0: a plan sample is
+        pressed ``press_depth`` or not at all, a step in the command wherever the plan comes down on
+        the plane or lifts off it (the letters write on the plane throughout).  A plan that touches
+        and lifts again and again (one's own strokes) gets from each step an impulse of desired
+        acceleration (500-1200 rad/s^2 at the shoulder on 1 kHz): with a ramp the press follows the
+        plan's height by a quintic smoothstep, twice differentiable.
     """
 
     stiffness: float = 2000.0
@@ -82,6 +89,7 @@ class WritingPlane:
     press_depth: float = 5e-4
     contact_tol: float = 1e-4
     contact_band: float = 5e-3
+    press_ramp: float = 0.0
 
     def build(
         self, client: int, arm_body: int, tip_link: int, tip_radius: float, placement: Placement
@@ -108,9 +116,14 @@ class WritingPlane:
         self.obstacle = None
 
     def command(self, x_task: np.ndarray) -> np.ndarray:
-        """The commanded task-frame path: samples on the plane pressed ``press_depth`` into it."""
+        """The commanded task-frame path: samples on the plane pressed ``press_depth`` into it (faded in
+        over ``press_ramp`` above it)."""
         x = np.array(x_task, dtype=float)
-        x[x[:, 2] <= self.contact_tol, 2] -= self.press_depth
+        if self.press_ramp <= 0:
+            x[x[:, 2] <= self.contact_tol, 2] -= self.press_depth
+            return x
+        u = np.clip((self.contact_tol + self.press_ramp - x[:, 2]) / self.press_ramp, 0.0, 1.0)
+        x[:, 2] -= self.press_depth * u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
         return x
 
     def contact_mask(self, x_task: np.ndarray) -> np.ndarray:

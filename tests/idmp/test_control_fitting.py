@@ -8,7 +8,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from idmp import ParameterError
-from idmp.control import Envelope, NNGains, barrier_feedback, fit_envelope, joint_shares
+from idmp.control import Envelope, NNGains, barrier_feedback, fit_envelope, joint_shares, width_rate
 
 
 def _plan(T: int = 200, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -84,3 +84,21 @@ def test_the_barrier_gain_never_drops_below_the_given_one() -> None:
 def test_refusals_name_the_value(J: np.ndarray, bound: float, message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         joint_shares(J, bound)
+
+
+def test_the_adaptation_gain_follows_the_widths_the_plan_crosses_a_second() -> None:
+    J, tau = _plan(T=400)
+    t = np.linspace(0.0, 4.0, 400)
+    w = np.array([0.05] * 3 + [0.25] * 3)
+    for omega in (2.0, 20.0):  # a slow and a quick plan: q = 0.2 sin(omega t) on every joint
+        qd = np.tile(0.2 * omega * np.cos(omega * t)[:, None], 3)
+        qdd = np.tile(-0.2 * omega**2 * np.sin(omega * t)[:, None], 3)
+        rate = np.sqrt(3 * ((qd[:, 0] / 0.05) ** 2 + (qdd[:, 0] / 0.25) ** 2))  # by hand
+        assert_allclose(width_rate(qd, qdd, w), rate, rtol=1e-12)
+        _, fitted = fit_envelope(
+            J, tau, 3e-3, model_error=0.2, envelope=Envelope(), gains=NNGains(), qd=qd, qdd=qdd
+        )
+        assert fitted.gamma == max(NNGains().gamma, 3.0 * float(np.median(rate)))
+    assert fitted.gamma > 3 * NNGains().gamma  # the quick plan learns faster; the slow one kept 20
+    _, kept = fit_envelope(J, tau, 3e-3, model_error=0.2, envelope=Envelope(), gains=NNGains())
+    assert kept.gamma == NNGains().gamma  # without the plan's speeds nothing to fit it to

@@ -315,8 +315,8 @@ def _terms_and_demand(
 def fitted_controller(
     controller: ControllerConfig, sim: SimConfig, cp: CommandedPlan, terms: Terms
 ) -> ControllerConfig:
-    """``controller`` with its envelope and barrier gain fitted to the plan (``controller.pen_bound``;
-    :func:`idmp.control.fit_envelope`), or as it is without a bound."""
+    """``controller`` with its envelope, barrier gain and adaptation gain fitted to the plan
+    (``controller.pen_bound``; :func:`idmp.control.fit_envelope`), or as it is without a bound."""
     if controller.pen_bound is None:
         return controller
     tau, _ = nominal_torque(*terms, cp.qd, cp.qdd)
@@ -328,14 +328,15 @@ def fitted_controller(
         envelope=Envelope(**dataclasses.asdict(controller.envelope)),
         gains=NNGains(**{k: v for k, v in dataclasses.asdict(controller.nn).items() if k != "n_lattice"}),
         initial_error=np.asarray(sim.q0_offset),
+        qd=cp.qd,
+        qdd=cp.qdd,
     )
     fields = {f.name for f in dataclasses.fields(controller.envelope)}
     fitted_env = dataclasses.replace(
         controller.envelope, **{k: v for k, v in dataclasses.asdict(envelope).items() if k in fields}
     )
-    return dataclasses.replace(
-        controller, envelope=fitted_env, nn=dataclasses.replace(controller.nn, k_b=gains.k_b)
-    )
+    nn = dataclasses.replace(controller.nn, k_b=gains.k_b, gamma=gains.gamma)
+    return dataclasses.replace(controller, envelope=fitted_env, nn=nn)
 
 
 def fit_plan(ctx: StageContext, traj: Trajectory) -> FittedPlan:

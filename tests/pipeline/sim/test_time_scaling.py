@@ -132,3 +132,4 @@ def test_a_pen_bound_fits_the_envelope_to_the_plan_and_none_keeps_the_configured
     assert (np.linalg.norm(worst, axis=1) <= 3e-3 * (1 + 1e-9)).all()
     assert np.linalg.norm(worst, axis=1).max() > 0.5 * 3e-3 / np.sqrt(3)  # and not far tighter than that
     assert fp.controller.nn.k_b >= ControllerConfig().nn.k_b
+    assert fp.controller.nn.gamma > ControllerConfig().nn.gamma  # a quick circle: learnt faster
