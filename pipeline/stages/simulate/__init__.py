@@ -323,7 +323,8 @@ def fitted_controller(
     envelope, gains = fit_envelope(
         jacobian(cp.q, _geometry()),
         tau,
-        controller.pen_bound / make_placement(sim).scale,  # the bound in the task frame, the arm's metres
+        # the bound holds in the task frame, where the plan and its scores are: scale times that on the arm
+        controller.pen_bound * make_placement(sim).scale,
         model_error=sim.model_error,
         envelope=Envelope(**dataclasses.asdict(controller.envelope)),
         gains=NNGains(**{k: v for k, v in dataclasses.asdict(controller.nn).items() if k != "n_lattice"}),

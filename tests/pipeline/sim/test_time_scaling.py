@@ -133,3 +133,17 @@ def test_a_pen_bound_fits_the_envelope_to_the_plan_and_none_keeps_the_configured
     assert np.linalg.norm(worst, axis=1).max() > 0.5 * 3e-3 / np.sqrt(3)  # and not far tighter than that
     assert fp.controller.nn.k_b >= ControllerConfig().nn.k_b
     assert fp.controller.nn.gamma > ControllerConfig().nn.gamma  # a quick circle: learnt faster
+
+
+def test_the_pen_bound_is_a_distance_in_the_task_frame_whatever_the_placement_scale() -> None:
+    from pipeline.config.schema import PlacementConfig
+
+    def final_bounds(scale: float) -> np.ndarray:
+        ctx = _ctx(placement=PlacementConfig(scale=scale))
+        ctx.cfg.controller = ControllerConfig(pen_bound=3e-3)
+        small = dataclasses.replace(_fast_circle(), x=_fast_circle().x / scale)  # the same path on the arm
+        env = simulate.fit_plan(ctx, small).controller.envelope
+        return env.vinf * np.asarray(env.k2)
+
+    # a task drawn at half size (scale 2 on the arm): 3 mm in the task frame are 6 mm at the pen
+    assert_allclose(final_bounds(2.0), 2 * final_bounds(1.0), rtol=1e-9)
