@@ -331,6 +331,7 @@ stages:
     - pipeline/sim/world.py
     - pipeline/stages/__init__.py
     - pipeline/stages/simulate/__init__.py
+    - pipeline/stages/simulate/executed_plans.py
     - pipeline/stages/simulate/rerun_tab.py
     - pipeline/viz/__init__.py
     - pipeline/viz/recording.py

@@ -27,7 +27,6 @@ Artifacts: :mod:`pipeline.contracts.runs`.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import logging
 import time
 from dataclasses import dataclass
@@ -38,9 +37,9 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from idmp.control import ControllerKind, Envelope, IncrementalRBF, NNGains, fit_envelope
+from idmp.control import ControllerKind, Envelope, IncrementalRBF
 from idmp.control import make_controller as make_library_controller
-from pipeline.config import ControllerConfig, Goals, SceneKind, SimConfig
+from pipeline.config import ControllerConfig, Goals, SceneKind
 from pipeline.contracts import models, rollouts, runs
 from pipeline.contracts import plan as plan_contract
 from pipeline.contracts.rollouts import Method
@@ -52,41 +51,32 @@ from pipeline.processing.model_factory import generalise, rollout_to
 from pipeline.runtime import artifacts
 from pipeline.runtime.errors import DataError
 from pipeline.runtime.parallel import map_ordered
-from pipeline.sim import ArmGeometry, ObstacleScene, Placement, WritingPlane, execute, inverse
-from pipeline.sim.arm import nominal_model
-from pipeline.sim.phantom_kinematics import UnreachableError, jacobian
+from pipeline.sim import execute
+from pipeline.sim.phantom_kinematics import UnreachableError
 from pipeline.sim.placement import Anchor
-from pipeline.sim.plan_cache import PlanTermsCache, Terms, plan_key
-from pipeline.sim.time_scaling import TorqueDemand, nominal_torque, stretched_times, torque_demand
-from pipeline.sim.world import CommandedPlan, commanded_plan
+from pipeline.sim.world import CommandedPlan
 from pipeline.stages.simulate import rerun_tab as sim_views
+from pipeline.stages.simulate.executed_plans import (
+    FittedPlan,
+    Trajectory,
+    UnreachableTargetError,
+    check_reachable,
+    check_torques,
+    commanded,
+    fit_plan,
+    make_placement,
+    make_scene,
+    nominal,
+)
+from pipeline.stages.simulate.executed_plans import (
+    TooFastError as TooFastError,  # the stage's refusals, raised by executed_plans
+)
 
 log = logging.getLogger(__name__)
 #: What a run's ``previous`` names when its network came from the store (not from a run of this one).
 STORED = "stored skill"
 
 ROOT = "/sim"
-
-
-class UnreachableTargetError(DataError):
-    """A planned point outside the arm's reachable workspace (found before any simulation)."""
-
-
-class TooFastError(DataError):
-    """A plan whose nominal torque exceeds the budget, refused before any simulation."""
-
-
-@dataclass
-class Trajectory:
-    """One planned pen-tip path (task frame, metres) to execute."""
-
-    case: str
-    skill: str
-    t: np.ndarray
-    x: np.ndarray
-    goal: np.ndarray
-    n_blocks: int | None
-    target_index: int | None = None
 
 
 def select_cases(trajs: list[Trajectory], cases: list[str] | None) -> tuple[list[Trajectory], list[str]]:
@@ -175,38 +165,6 @@ def _anchored(traj: Trajectory, point: np.ndarray) -> Trajectory:
     return dataclasses.replace(traj, x=traj.x - point, goal=traj.goal - point)
 
 
-def make_scene(traj: Trajectory, sim: SimConfig) -> WritingPlane | ObstacleScene:
-    # press_depth null: the scene's own default
-    contact = {k: v for k, v in dataclasses.asdict(sim.contact).items() if v is not None}
-    if traj.n_blocks is None:
-        return WritingPlane(**contact)
-    return ObstacleScene(n_blocks=traj.n_blocks, **contact)
-
-
-def make_placement(sim: SimConfig) -> Placement:
-    p = sim.placement
-    return Placement(tuple(p.translation), p.yaw, p.scale)
-
-
-def check_reachable(trajs: list[Trajectory], sim: SimConfig) -> None:
-    """Every planned point in reach, or an error naming case, sample, time and point -- before any
-    simulation."""
-    geom, placement = ArmGeometry.from_urdf(), make_placement(sim)
-    for traj in trajs:
-        x_cmd = make_scene(traj, sim).command(traj.x)
-        try:
-            inverse(placement.to_world(x_cmd), geom)
-        except UnreachableError as err:
-            i = err.index
-            raise UnreachableTargetError(
-                f"simulate: case {traj.case!r}: plan sample {i} "
-                f"(t = {traj.t[i] - traj.t[0]:.3f} s, task-frame "
-                f"point {np.round(x_cmd[i], 5).tolist()} m) is outside the arm's reachable workspace with "
-                f"sim.placement translation={list(placement.translation)} yaw={placement.yaw:.4f} "
-                f"scale={placement.scale}: {err}"
-            ) from None
-
-
 def make_controller(method: Controller, controller: ControllerConfig, network: Any = None) -> Any:
     """A controller of :mod:`idmp.control` from ``conf/controller``; ``network`` for the NN methods."""
     kind = library_kind(method)
@@ -269,117 +227,6 @@ def _execute_one(
         raise UnreachableTargetError(f"simulate: case {traj.case!r}: {err}") from None
 
 
-@functools.cache
-def _geometry() -> ArmGeometry:
-    return ArmGeometry.from_urdf()
-
-
-@functools.cache
-def _nominal(model_error: float, model_seed: int) -> PlanTermsCache:
-    """The nominal model of this process, kept open for the process's life: building one (a pybullet
-    world) per group would cost more than many runs; its plan terms are reused bit for bit."""
-    return PlanTermsCache(nominal_model(model_error, model_seed))
-
-
-def _commanded(ctx: StageContext, traj: Trajectory) -> CommandedPlan:
-    """The trajectory's plan as every run of it commands it (the same in each scene built for it)."""
-    sim = ctx.cfg.sim
-    return commanded_plan(traj.t, traj.x, make_scene(traj, sim), make_placement(sim), sim.dt, _geometry())
-
-
-@dataclass
-class FittedPlan:
-    """A trajectory as it will be executed (slowed down where ``sim.time_scaling`` had to), its
-    nominal model terms, the torque it asks for, and the controller settings it is executed with (the
-    envelope fitted to it with ``controller.pen_bound``)."""
-
-    traj: Trajectory
-    key: bytes
-    terms: Terms
-    demand: TorqueDemand
-    scale: float
-    controller: ControllerConfig
-
-
-def _terms_and_demand(
-    ctx: StageContext, traj: Trajectory
-) -> tuple[CommandedPlan, bytes, Terms, TorqueDemand]:
-    sim = ctx.cfg.sim
-    cp = _commanded(ctx, traj)
-    terms = _nominal(sim.model_error, sim.model_seed).terms(cp.q, cp.qd)
-    M, C, G = terms
-    demand = torque_demand(cp.t, M, C, G, cp.qd, cp.qdd, sim.torque_budget * sim.tau_max)
-    return cp, plan_key(cp.q, cp.qd), terms, demand
-
-
-def fitted_controller(
-    controller: ControllerConfig, sim: SimConfig, cp: CommandedPlan, terms: Terms
-) -> ControllerConfig:
-    """``controller`` with its envelope, barrier gain and adaptation gain fitted to the plan
-    (``controller.pen_bound``; :func:`idmp.control.fit_envelope`), or as it is without a bound."""
-    if controller.pen_bound is None:
-        return controller
-    tau, _ = nominal_torque(*terms, cp.qd, cp.qdd)
-    envelope, gains = fit_envelope(
-        jacobian(cp.q, _geometry()),
-        tau,
-        # the bound holds in the task frame, where the plan and its scores are: scale times that on the arm
-        controller.pen_bound * make_placement(sim).scale,
-        model_error=sim.model_error,
-        envelope=Envelope(**dataclasses.asdict(controller.envelope)),
-        gains=NNGains(**{k: v for k, v in dataclasses.asdict(controller.nn).items() if k != "n_lattice"}),
-        initial_error=np.asarray(sim.q0_offset),
-        qd=cp.qd,
-        qdd=cp.qdd,
-    )
-    fields = {f.name for f in dataclasses.fields(controller.envelope)}
-    fitted_env = dataclasses.replace(
-        controller.envelope, **{k: v for k, v in dataclasses.asdict(envelope).items() if k in fields}
-    )
-    nn = dataclasses.replace(controller.nn, k_b=gains.k_b, gamma=gains.gamma)
-    return dataclasses.replace(controller, envelope=fitted_env, nn=nn)
-
-
-def fit_plan(ctx: StageContext, traj: Trajectory) -> FittedPlan:
-    """The nominal model's terms along a trajectory's commanded joint plan (what the controllers'
-    ``prepare`` asks the model for), computed once for every process that executes it, its torque
-    demand, and the controller fitted to it; with ``sim.time_scaling``, a plan above the budget is
-    stretched (rounded up to 1 %) first."""
-    sim = ctx.cfg.sim
-    cp, key, terms, demand = _terms_and_demand(ctx, traj)
-    scale = 1.0
-    if not demand.within and sim.time_scaling and np.isfinite(demand.scale):
-        scale = float(np.ceil(demand.scale * 100.0) / 100.0)
-        traj = dataclasses.replace(traj, t=stretched_times(traj.t, scale))
-        cp, key, terms, demand = _terms_and_demand(ctx, traj)
-    return FittedPlan(traj, key, terms, demand, scale, fitted_controller(ctx.cfg.controller, sim, cp, terms))
-
-
-def check_torques(plans: list[FittedPlan], sim: SimConfig) -> None:
-    """Every plan within the torque budget as it will be executed, or an error saying which is too fast,
-    where, and by how much -- before any simulation."""
-    for fp in plans:
-        d = fp.demand
-        if d.within:
-            continue
-        duration = float(fp.traj.t[-1] - fp.traj.t[0])
-        where = (
-            f"simulate: case {fp.traj.case!r}: the plan needs {d.peak:.3g} N m at joint {d.joint} "
-            f"(t = {d.time:.3f} s), above sim.torque_budget x sim.tau_max = {sim.torque_budget:g} x "
-            f"{sim.tau_max:g} = {d.budget:.3g} N m"
-        )
-        if not np.isfinite(d.scale):
-            raise TooFastError(
-                f"{where}; gravity alone exceeds the budget there, so no slower execution can follow it: "
-                "raise sim.tau_max or sim.torque_budget, or move the task (sim.placement)"
-            )
-        raise TooFastError(
-            f"{where}: it is {d.scale:.2f} times too fast (its {duration:.2f} s would need "
-            f"{d.scale * duration:.2f} s); set sim.time_scaling=true to execute it that much slower, "
-            "or raise sim.tau_max"
-        )
-
-
 def run_group(
     ctx: StageContext,
     plans: list[FittedPlan],
@@ -392,7 +239,7 @@ def run_group(
     learned (``incremental_nn``, skill to skill), the first from ``initial`` (a stored skill's network,
     as :meth:`idmp.control.IncrementalRBF.state` gave it) if given."""
     sim = ctx.cfg.sim
-    model = _nominal(sim.model_error, sim.model_seed)
+    model = nominal(sim.model_error, sim.model_seed)
     for fp in plans:
         model.add(fp.key, fp.terms)
     done: list[Done] = []
@@ -400,10 +247,10 @@ def run_group(
     previous: str | None = None if initial is None else STORED
     for fp in plans:
         traj = fp.traj
-        commanded = _commanded(ctx, traj)  # once for all its controllers
+        planned = commanded(ctx, traj)  # once for all its controllers
         for method in methods:
             scene = make_scene(traj, sim)
-            res = _execute_one(ctx, fp, scene, method, model, carried if carry else None, commanded)
+            res = _execute_one(ctx, fp, scene, method, model, carried if carry else None, planned)
             # the goal as commanded: on the plane the pen is pressed press_depth into it, as on the path
             goal = scene.command(traj.goal[None])[0]
             flags = {
