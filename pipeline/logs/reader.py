@@ -24,11 +24,11 @@ import numpy as np
 
 from pipeline.logs import shapes
 from pipeline.logs.bags import open_bag
-from pipeline.logs.haptic_log import HapticLog, Topics
+from pipeline.logs.haptic_log import JOINT_STATE, HapticLog, Topics
 from pipeline.logs.json_codec import HAPTIC_SAMPLE_SCHEMA_NAME, button_events, decode_samples
 from pipeline.logs.modes import OnTruncated, StampSource, as_mode
 from pipeline.logs.stream import BagData, TopicStream
-from pipeline.robots.haptic_devices import device
+from pipeline.robots.haptic_devices import DEVICES, device
 from pipeline.runtime.errors import DataError
 
 __all__ = ["read_log"]
@@ -84,7 +84,8 @@ def read_log(
         A truncated or unfinished file: keep the messages before the break (the demonstration the
         break interrupts is dropped later, by name) and warn, or raise :class:`DataError`.
     required : tuple of str
-        :class:`Topics` fields that must be present (``"pose"`` always is, unless ``kinematics``).
+        :class:`Topics` fields that must be present (``"pose"`` always is, unless ``kinematics``;
+        ``"button"`` is whenever ``topics.button`` names another topic than :class:`Topics`' default).
     pose_decoder : {"fast", "generic"}
         ``fast`` takes the vectorised PoseStamped path where the layout allows; ``generic`` decodes
         every message.
@@ -108,8 +109,9 @@ def read_log(
         ``on_truncated``, ``stamp`` or ``pose_decoder`` is none of its values.
     DataError
         Everything a recording can be wrong in (see :func:`pipeline.logs.bags.open_bag` and
-        :mod:`pipeline.logs.shapes`), a required topic missing (the message lists the topics present),
-        a JSON log without the button field.
+        :mod:`pipeline.logs.shapes`), a required topic missing (the message lists the topics present;
+        for a pose, also the ``data.kinematics`` route where the recording has joint states), a JSON log
+        without the button field.
     """
     if pose_decoder not in ("fast", "generic"):
         raise ValueError(f"pose_decoder must be 'fast' or 'generic', got {pose_decoder!r}")
@@ -123,7 +125,11 @@ def read_log(
     bag = open_bag(path, topics=wanted, msg_paths=tuple(msg_paths), on_truncated=on_truncated, stacklevel=2)
     if kinematics:  # the pose is computed, so its topic may be absent (a joints-only driver)
         required = tuple(r for r in required if r != "pose")
-    for role in sorted(needed | set(required)):
+    if _button_required(topics):
+        needed.add("button")
+    # in _ROLES' order, the pose first: a wrong button is news only once the positions can be read
+    # (a name that is no role sorts last, and _require refuses it)
+    for role in sorted(needed | set(required), key=lambda r: _ROLES.index(r) if r in _ROLES else len(_ROLES)):
         _require(bag, role, names)
     if kinematics:
         pose = _forward_kinematics(path, bag.topics[names["joints"]], kinematics, pose_decoder == "fast")
@@ -167,6 +173,17 @@ def read_log(
     )
 
 
+def _button_required(topics: Topics) -> bool:
+    """Whether ``topics.button`` must be in the recording: it names a topic other than the default.
+
+    The default (the Touch driver's ``/phantom/button``) stands in every configuration, so a bag without
+    a button (the JSON example, WPI's geomagic_control bag) must still be cut at motion onset under it.
+    Any other name was chosen (by the user or a preset); a recording without it is refused rather than
+    silently cut at motion onset.  ``None`` asks for no button.
+    """
+    return topics.button is not None and topics.button != Topics.button
+
+
 def _require(bag: BagData, role: str, names: dict[str, str | None]) -> None:
     """Refuse a recording that lacks the topic of ``role``, listing the topics it has."""
     if role not in names:
@@ -176,10 +193,32 @@ def _require(bag: BagData, role: str, names: dict[str, str | None]) -> None:
     if stream is None or len(stream) == 0:
         have = ", ".join(f"{k} [{v}]" for k, v in bag.types().items()) or "none"
         key = f"data.topics.{role}"
+        inspect = f"(python -m pipeline.tools.inspect_logs {bag.path} lists them)"
+        if role == "button":  # without a button, the cut is by motion onset: say how to ask for that
+            todo = f"Set {key} to the button's topic, or {key}=null to cut at motion onset {inspect}"
+        else:
+            todo = f"Set {key} {inspect}" + (_kinematics_route(bag) if role == "pose" else "")
         raise DataError(
             f"{bag.path}: {role} topic {topic!r} not found (or has no messages); topics in the file: {have}. "
-            f"Set {key} (python -m pipeline.tools.inspect_logs {bag.path} lists them)"
+            f"{todo}"
         )
+
+
+def _kinematics_route(bag: BagData) -> str:
+    """The other way to a pose, when the recording has joint states: a device model's forward kinematics
+    (a joints-only driver, e.g. WPI's geomagic_control); ``""`` without a JointState topic."""
+    joints = [
+        name
+        for name, s in bag.topics.items()
+        if s.msgtype == JOINT_STATE and bag.counts.get(name, len(s)) > 0
+    ]
+    if not joints:
+        return ""
+    topic = joints[0] if len(joints) == 1 else f"<one of {', '.join(joints)}>"
+    return (
+        f"; or compute the pose from the joint states: data.kinematics=<device> data.topics.joints={topic}, "
+        f"<device> one of {', '.join(sorted(DEVICES))}"
+    )
 
 
 def _pose(path: str, stream: TopicStream, decoder: str, pose_field: str | None, frame: str | None) -> _Pose:
@@ -205,7 +244,9 @@ def _source(stream: TopicStream, field: str | None = None) -> str:
 def _check_units(path: str, pose: _Pose) -> None:
     """Refuse positions no haptic device reaches: a driver publishing millimetres (WPI's ``pose``,
     ``omni_msgs/OmniState``) read as metres would otherwise give a skill a thousand times too big."""
-    reach = float(np.nanmax(np.abs(pose.position))) if len(pose.position) else 0.0
+    # non-finite samples are align's to refuse or drop, with their time: they say nothing of the units
+    finite = pose.position[np.all(np.isfinite(pose.position), axis=1)]
+    reach = float(np.max(np.abs(finite))) if len(finite) else 0.0
     if reach > MAX_REACH_M:
         raise DataError(
             f"{path}: the positions ({pose.source}) reach {reach:.1f} m from the origin; a haptic device's "

@@ -192,10 +192,11 @@ def _walk(msg: Any, steps: Steps, where: Callable[[], str]) -> tuple[Any, Any]:
         if k and hasattr(obj, "header"):
             nearest = obj.header
         if not hasattr(obj, name):
-            raise DataError(
-                f"{where()} has no field {_spell(steps[: k + 1])!r}; "
-                f"{'it' if k == 0 else _spell(steps[:k])} has fields: {_fields(obj)}"
-            )
+            # an array has no fields to list: say what it is instead ("fields: none" misleads)
+            array = _array_text(obj)
+            has = f"is {array}, not a message" if array else f"has fields: {_fields(obj)}"
+            parent = "it" if k == 0 else _spell(steps[:k])
+            raise DataError(f"{where()} has no field {_spell(steps[: k + 1])!r}; {parent} {has}")
         obj = getattr(obj, name)
         for j, i in enumerate(idx):
             n = _len(obj)
@@ -207,6 +208,21 @@ def _walk(msg: Any, steps: Steps, where: Callable[[], str]) -> tuple[Any, Any]:
                 )
             obj = obj[i]
     return obj, header if header is not None else nearest
+
+
+def _array_text(obj: Any) -> str | None:
+    """``"an array of 7 numbers"`` (or ``"... 3 messages"``) for an array field; ``None`` for anything
+    else.  Said in errors where a field's fields would be listed: an array has none."""
+    n = _len(obj)
+    if n is None:
+        return None
+    if n == 0:
+        return "an empty array"
+    if isinstance(obj, np.ndarray):  # rosbags decodes a numeric array to one
+        numeric = obj.dtype.kind in "biufc"
+    else:  # mcap-ros2-support and the JSON codec to a list; bytes are numbers too
+        numeric = isinstance(obj, (bytes, bytearray)) or all(isinstance(v, numbers.Number) for v in obj)
+    return f"an array of {n} {'numbers' if numeric else 'messages'}"
 
 
 def _len(obj: Any) -> int | None:
@@ -338,6 +354,12 @@ def _pose_arrays(targets: list[Any], where: _Where, field: str) -> tuple[np.ndar
         p_name, q_name = "translation", "rotation"
     elif _has(t0, "x", "y", "z"):
         p_name, q_name = "", ""
+    elif (array := _array_text(t0)) is not None:
+        pick = f" (name one element, e.g. '{field}[0]')" if array.endswith("messages") else ""
+        raise DataError(
+            f"{where(0)}: field {field!r} is {array}, not a Pose, Transform, Point or Vector3; expected a "
+            f"path to a message with fields position+orientation, translation+rotation or x, y, z{pick}"
+        )
     else:
         raise DataError(
             f"{where(0)}: field {field or '(the message)'!r} is not a Pose, Transform, Point or Vector3 "
@@ -418,7 +440,10 @@ def button_samples(stream: TopicStream, button_field: str, *, path: str) -> Butt
     pressed = np.empty(len(stream), bool)
     headers = []
     for i, m in enumerate(stream.messages()):
-        v, header = _walk(m, steps, lambda i=i: where(i))
+        try:
+            v, header = _walk(m, steps, lambda i=i: where(i))
+        except DataError as exc:  # name the key too: the fields listed are what it can be set to
+            raise DataError(f"{exc} (set data.button_field)") from None
         if not isinstance(v, (bool, np.bool_, numbers.Integral)):
             n = _len(v)
             what = (

@@ -14,12 +14,16 @@ What a user runs first on a new bag, like ``ros2 bag info`` but about demonstrat
 ``FILES`` are what ``data.files`` takes (files, rosbag2 directories, globs); ``OVERRIDES`` are the
 pipeline's own (``data=bags``, ``data.topics.pose=/touch/pose``, ``data.button_field=grey``), so
 the cut shown is the one ``python -m pipeline`` with the same overrides makes.
+
+Exit status 2 when the configuration cuts no demonstration at all from the recordings (the run would be
+refused at ingest): the report is printed as usual, and its last line, on stderr, says why for each
+recording and which key to look at.
 """
 
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -105,7 +109,17 @@ def _bag_summary(bag: BagData) -> list[str]:
     return lines
 
 
-def _demo_lines(hlog: HapticLog, data: DictConfig) -> tuple[list[str], list[segment.Demonstration]]:
+@dataclass(frozen=True)
+class Inspection:
+    """The report of one recording, and what ingest would keep of it."""
+
+    lines: list[str]
+    demos: list[segment.Demonstration]  # every demonstration cut
+    kept: int  # how many of them data.demos keeps
+    why_none: str | None  # why none is kept, naming the key to look at; None when some is
+
+
+def _demo_lines(hlog: HapticLog, data: DictConfig) -> Inspection:
     lines = [
         f"pose from: {hlog.pose_source}; header stamps - log time: {hlog.clock_offset_s:+.6f} s",
         f"button events: {len(hlog.button_t)} on {data.topics.button or '(no button topic)'}"
@@ -114,7 +128,14 @@ def _demo_lines(hlog: HapticLog, data: DictConfig) -> tuple[list[str], list[segm
     try:
         demos = segment.segment(hlog, min_samples=data.min_samples)
     except DataError as exc:
-        return lines + [f"demonstrations: none cut: {exc}"], []
+        why = str(exc)
+        if not len(hlog.button_t):  # the cut fell back to motion onset: the button may be what is wrong
+            on = f"on {data.topics.button}" if data.topics.button else "(data.topics.button=null)"
+            why += (
+                f"; no button events {on} (field {data.button_field}), so it was cut at motion onset: "
+                "look at data.topics.button and data.button_field"
+            )
+        return Inspection(lines + [f"demonstrations: none cut: {exc}"], [], 0, why)
     how = "button" if len(hlog.button_t) else "motion onset"
     lines.append(f"demonstrations ({how}): {len(demos)}")
     lines.append("  index  kept  start (s)    end (s)  duration (s)  samples")
@@ -126,23 +147,30 @@ def _demo_lines(hlog: HapticLog, data: DictConfig) -> tuple[list[str], list[segm
         )
     clock = "header stamps" if str(data.stamp) == "header" else "log time"
     lines.append(f"  (sample times: {clock}, s since the first sample's, {hlog.time_origin_ns * 1e-9:.3f} s)")
-    return lines, demos
+    kept = sum(data.demos is None or d.index in set(data.demos) for d in demos)
+    why = None
+    if not kept:
+        why = (
+            f"{hlog.path}: {len(demos)} demonstration(s) cut (indices 0..{len(demos) - 1}), but "
+            f"data.demos={list(data.demos)} keeps none of them"
+        )
+    return Inspection(lines, demos, kept, why)
 
 
-def inspect_recording(recording: Recording, cfg: DictConfig, figure_dir: Path | None) -> list[str]:
+def inspect_recording(recording: Recording, cfg: DictConfig, figure_dir: Path | None) -> Inspection:
     """The report of one recording (and its figure in ``figure_dir``)."""
     data = cfg.data
     bag = open_bag(recording.path, topics=None, msg_paths=tuple(data.msg_paths), on_truncated="salvage")
     lines = [f"== {recording.path}  (case {recording.case})", *_bag_summary(bag)]
     try:
         hlog = read_recording(recording, data)
-    except DataError as exc:
-        return lines + [f"cannot read demonstrations with this config: {exc}"]
-    demo_lines, demos = _demo_lines(hlog, data)
-    lines += demo_lines
+    except DataError as exc:  # the message names the key (data.topics.pose, data.pose_field, ...)
+        return Inspection(lines + [f"cannot read demonstrations with this config: {exc}"], [], 0, str(exc))
+    found = _demo_lines(hlog, data)
+    lines += found.lines
     if figure_dir is not None:
-        lines.append(f"figure: {log_overview(hlog, demos, figure_dir / f'{recording.case}.png')}")
-    return lines
+        lines.append(f"figure: {log_overview(hlog, found.demos, figure_dir / f'{recording.case}.png')}")
+    return replace(found, lines=lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -159,11 +187,16 @@ def main(argv: list[str] | None = None) -> int:
         if not files:
             raise DataError("no recording named; expected files, rosbag2 directories or globs")
         cfg = compose_config(overrides)
+        found = []
         for recording in expand(files):
-            print(
-                "\n".join(inspect_recording(recording, cfg, None if args.no_figures else Path(args.figures)))
-            )
+            found.append(inspect_recording(recording, cfg, None if args.no_figures else Path(args.figures)))
+            print("\n".join(found[-1].lines))
             print()
+        # as ingest, whose run needs one demonstration to keep: none at all is a config that cannot run
+        if not any(f.kept for f in found):
+            sys.stdout.flush()  # the report before the verdict, where both go to one terminal
+            why = "; ".join(f.why_none for f in found if f.why_none)
+            raise DataError(f"no demonstration could be cut with this config: {why}")
     except DataError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

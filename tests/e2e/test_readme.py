@@ -200,7 +200,9 @@ def test_own_touch_bag_as_typed(tmp_path: Path) -> None:
     made = run(make, tmp_path)
     assert made.returncode == 0, made.stderr
     first, second, third = (run(c, tmp_path) for c in three)
-    assert first.returncode == 0, first.stderr
+    # step 1 lists what is in the bag, then exits 2: with the default button field it cuts nothing
+    assert first.returncode == 2, first.stderr
+    assert "no demonstration could be cut with this config" in first.stderr.splitlines()[-1]
     assert "omni_msgs/msg/OmniButtonEvent" in first.stdout and "has no field 'data'" in first.stdout
     assert re.search(
         r"/phantom/pose\s+geometry_msgs/msg/PoseStamped\s+\d+\s+[\d.]+\s+-1699999187\.5", first.stdout

@@ -8,9 +8,11 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from pipeline.datagen.touch_bag import write_touch_bag
+from pipeline.logs.haptic_log import Topics
 from pipeline.logs.sources import expand
 from pipeline.tools.inspect_logs import main
 from tests.bag_fixtures import FORMATS, make_session, session_series, write_recording
@@ -76,11 +78,66 @@ def test_kept_demonstrations_follow_data_demos(capsys):
 
 
 def test_a_wrong_topic_is_shown_not_a_traceback(capsys):
-    code, out, _ = _run(capsys, "data/letters/A.mcap", "data.topics.pose=/touch/pose", "--no-figures")
-    assert code == 0  # the container is still described
+    code, out, err = _run(capsys, "data/letters/A.mcap", "data.topics.pose=/touch/pose", "--no-figures")
+    assert code == 2  # nothing to cut: the run would fail too
+    assert "/phantom/pose" in out  # the container is still described
     assert (
         "cannot read demonstrations with this config" in out and "pose topic '/touch/pose' not found" in out
     )
+    assert err.splitlines()[-1].startswith(
+        "error: no demonstration could be cut with this config: "
+        "data/letters/A.mcap: pose topic '/touch/pose' not found"
+    )
+    assert "Set data.topics.pose" in err.splitlines()[-1] and "Traceback" not in err
+
+
+def test_a_wrong_button_field_exits_2_naming_the_key(capsys, tmp_path):
+    bag = write_touch_bag(tmp_path / "touch")
+    code, out, err = _run(capsys, str(bag), "--no-figures")
+    assert code == 2
+    assert "cannot read demonstrations with this config" in out and "omni_msgs/msg/OmniButtonEvent" in out
+    last = err.splitlines()[-1]
+    head = f"error: no demonstration could be cut with this config: {bag}: topic /phantom/button"
+    assert last.startswith(head)
+    assert last.endswith("it has fields: grey_button, white_button (set data.button_field)"), last
+
+
+def test_data_demos_keeping_none_exits_2_naming_the_key(capsys):
+    code, out, err = _run(capsys, "data/letters/A.mcap", "data.demos=[7]", "--no-figures")
+    assert code == 2
+    assert "demonstrations (button): 3" in out  # the normal report first
+    assert err.splitlines()[-1] == (
+        "error: no demonstration could be cut with this config: data/letters/A.mcap: 3 demonstration(s) "
+        "cut (indices 0..2), but data.demos=[7] keeps none of them"
+    )
+
+
+def _still_pen_bag(path):
+    """A pen that never moves and no button: motion onset finds nothing."""
+    s = make_session(500, seed=2)
+    s.position = np.tile([0.01, 0.02, 0.03], (500, 1))
+    return write_recording(path, session_series(s, Topics(button=None)), "rosbag2-mcap")
+
+
+def test_no_demonstration_cut_exits_2_with_its_reason_last(tmp_path):
+    """As a user runs it: the normal report on stdout, exit 2, and the reason and keys as the last line."""
+    bag = _still_pen_bag(tmp_path / "still")
+    r = subprocess.run(
+        [sys.executable, "-m", "pipeline.tools.inspect_logs", str(bag), "--no-figures"],
+        cwd=REPO,
+        env=env(),
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2, r.stderr
+    assert "/phantom/pose" in r.stdout and "demonstrations: none cut:" in r.stdout
+    last = r.stderr.splitlines()[-1]
+    assert last.startswith(f"error: no demonstration could be cut with this config: {bag}: no demonstration ")
+    assert last.endswith(
+        "; no button events on /phantom/button (field data), so it was cut at motion onset: look at "
+        "data.topics.button and data.button_field"
+    ), last
+    assert "Traceback" not in r.stderr
 
 
 @pytest.mark.parametrize(
