@@ -171,9 +171,11 @@ def _clean_samples(
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         if not params.drop_nonfinite:
+            # The sample and its time on the log's clock, so the fault can be found in the recording.
             raise DataError(
-                f"{where}: {int(bad.sum())} non-finite sample(s) (first at t = {t[i]:.6f} s, sample {i}); "
-                "expected finite positions (set drop_nonfinite=True to drop them)"
+                f"{where}: {int(bad.sum())} non-finite sample(s) (first at t = {t[i]:.6f} s, sample {i}: "
+                f"position [{', '.join(f'{v:.6g}' for v in x[i])}]); expected finite times "
+                "and positions (align.drop_nonfinite=true drops them)"
             )
         t, x = t[~bad], x[~bad]
     report["n_nonfinite_dropped"] = int(bad.sum())

@@ -11,7 +11,9 @@ Two rules:
   off below ``hysteresis * onset_speed`` (hysteresis, so noise near the threshold does not chatter);
   pauses shorter than ``min_pause_s`` are bridged and bursts shorter than ``min_burst_s`` dropped
   (debounce); each segment is padded by ``pad_s`` of the surrounding rest so that ``align`` sees
-  where the motion starts and stops.
+  where the motion starts and stops.  Non-finite samples (NaN/inf) are left out of the speed, so one of
+  them cannot hide the motion after it; they stay in the demonstration they fall in, for ``align`` to
+  refuse or drop (``align.drop_nonfinite``) naming the sample and its time.
 """
 
 from __future__ import annotations
@@ -93,6 +95,12 @@ def onset_intervals(
     pad_s: float = 0.05,
 ) -> list[tuple[float, float]]:
     """Intervals of motion by speed with hysteresis and debounce (see the module docstring)."""
+    t, position = np.asarray(t, float), np.asarray(position, float)
+    # The moving average carries a running sum: one NaN would make every later speed NaN, and so
+    # end the recording's motion there (the demonstrations after it lost without a word).
+    finite = np.isfinite(t) & np.all(np.isfinite(position), axis=1)
+    if not finite.all():
+        t, position = t[finite], position[finite]
     if len(t) < 3:
         return []
     dt = float(np.median(np.diff(t)))
@@ -118,6 +126,19 @@ def onset_intervals(
         else:
             merged.append([a, b])
     return [(max(a - pad_s, t[0]), min(b + pad_s, t[-1])) for a, b in merged if b - a >= min_burst_s]
+
+
+def _nonfinite_note(log: HapticLog) -> str:
+    """``; N of M position samples are non-finite, ...`` when some are (a device fault can leave no
+    finite motion to find), else ``""``."""
+    bad = ~np.all(np.isfinite(np.asarray(log.position, float)), axis=1) if len(log.t) else np.zeros(0, bool)
+    if not bad.any():
+        return ""
+    i = int(np.flatnonzero(bad)[0])
+    return (
+        f"; {int(bad.sum())} of {len(bad)} position samples are non-finite "
+        f"(the first is sample {i} of the log, at t = {float(log.t[i]):.6f} s)"
+    )
 
 
 def segment(
@@ -158,7 +179,7 @@ def segment(
         clock = log.t
     if not intervals:
         raise DataError(
-            f"{log.path}: no demonstration found by {how} "
+            f"{log.path}: no demonstration found by {how}{_nonfinite_note(log)} "
             f"(python -m pipeline.tools.inspect_logs {log.path} shows the log)"
         )
     demos = []

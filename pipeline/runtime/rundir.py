@@ -11,7 +11,13 @@ Layout of one run directory (``<run_root>/<exp.name>/<variant>``; in a sweep
 ``<variant>`` is the sorted override string without ``stage`` and the keys that do not change
 results (Hydra's ``job.override_dirname`` with ``exclude_keys``), ``default`` when there is none; so
 the same command line always lands in the same directory and a later ``stage=...`` call finds the
-artifacts the earlier stages left.
+artifacts the earlier stages left.  A ``data.files`` value is named by the files' stems and a short hash
+of the value as typed (``data.files=geomagic1_2016-11-29-21-49-47-1a2b3c``), not by its whole path.
+
+A failed run leaves only complete stages: the stage that failed loses its directory
+(:meth:`RunDir.discard_incomplete`), and a run directory left with nothing but the launcher's records is
+removed (:func:`remove_unused_run_dir`), so no directory of a run that never completed a stage is left to
+look like one.
 
 A stage's ``done.json`` carries a *key*: a hash of the config sections and of the code (its module and
 every project module it imports, :mod:`pipeline.runtime.code_digest`) of the stage and of all stages before
@@ -32,9 +38,9 @@ import re
 import shutil
 import tempfile
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
@@ -64,12 +70,78 @@ class MissingInputError(RuntimeError):
     """A stage's input artifacts are absent or out of date; the message names the stage to run first."""
 
 
+#: The override whose value names files: shown by their stems (:func:`files_label`), not their paths.
+FILES_KEY = "data.files"
+#: Hex digits of the hash that tells apart ``data.files`` values with the same stems.
+_FILES_HASH = 6
+#: Longest run of joined stems in a ``data.files`` label, before its hash.
+_MAX_STEMS = 40
+_UNSAFE = re.compile(r"[^A-Za-z0-9._=,+-]+")
+_GLOB = re.compile(r"[*?\[\]]")
+#: Suffixes of recordings (pipeline.logs.sources), dropped from a stem.
+_RECORDING_SUFFIXES = (".mcap", ".db3", ".bag")
+
+
+def _split_items(raw: str) -> list[str]:
+    """``raw`` (Hydra's overrides joined by ``,``) split at the commas outside brackets and quotes: a list
+    value (``data.files=[a,b]``) is one item."""
+    items: list[str] = []
+    depth, quote, start = 0, "", 0
+    for i, ch in enumerate(raw):
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "'\"":
+            quote = ch
+        elif ch in "[{(":
+            depth += 1
+        elif ch in "]})":
+            depth = max(depth - 1, 0)
+        elif ch == "," and depth == 0:
+            items.append(raw[start:i])
+            start = i + 1
+    items.append(raw[start:])
+    return items
+
+
+def _stem(entry: str) -> str:
+    """A recording's name without folders and its recording suffix; a glob keeps its folder's name
+    (``recordings/*.mcap`` -> ``recordings``), since its own stem says nothing."""
+    path = PurePosixPath(entry.strip().strip("'\"").replace("\\", "/").rstrip("/"))
+    name = path.name
+    for suffix in _RECORDING_SUFFIXES:
+        if name.lower().endswith(suffix) and len(name) > len(suffix):
+            name = name[: -len(suffix)]
+            break
+    if _GLOB.search(name):
+        name = "-".join(p for p in (path.parent.name, _GLOB.sub("", name)) if p)
+    return _UNSAFE.sub("_", name).strip("_.-")
+
+
+def files_label(value: str) -> str:
+    """The run-directory name of a ``data.files`` value: its files' stems joined by ``+`` (at most
+    :data:`_MAX_STEMS` characters) and a hash of ``value`` -- readable, and distinct for two paths with
+    the same stem (``a/s.mcap`` and ``b/s.mcap``)."""
+    inner = value.strip()
+    if inner.startswith("[") and inner.endswith("]"):
+        inner = inner[1:-1]
+    stems = "+".join(s for s in (_stem(e) for e in _split_items(inner)) if s)[:_MAX_STEMS].strip("+_.-")
+    digest = hashlib.sha1(value.encode()).hexdigest()[:_FILES_HASH]
+    return f"{stems}-{digest}" if stems else digest
+
+
+def _readable(item: str) -> str:
+    key, sep, value = item.partition("=")
+    return f"{key}={files_label(value)}" if sep and key.lstrip("+~") == FILES_KEY else item
+
+
 def variant_name(override_dirname: str | None) -> str:
-    """A file-system-safe, stable directory name for a set of overrides."""
+    """A file-system-safe, stable directory name for a set of overrides (a ``data.files`` value by
+    :func:`files_label`)."""
     raw = override_dirname or ""
     if not raw:
         return "default"
-    name = re.sub(r"[^A-Za-z0-9._=,+-]+", "_", raw).strip("_.") or "default"
+    readable = ",".join(_readable(item) for item in _split_items(raw))
+    name = _UNSAFE.sub("_", readable).strip("_.") or "default"
     if len(name) > _MAX_NAME:
         digest = hashlib.sha1(raw.encode()).hexdigest()[:10]
         name = f"{name[: _MAX_NAME - 11]}-{digest}"
@@ -167,6 +239,16 @@ class RunDir:
                 todo.extend(self.specs[n].needs)
         return [n for n in self.order if n in seen]
 
+    def discard_incomplete(self, name: str) -> bool:
+        """Remove the directory of stage ``name`` if it has no ``done.json``: what a failed or
+        interrupted run of the stage left, which nothing may read.  A directory with a marker, of this
+        configuration or another, is never touched.  Returns whether one was removed."""
+        out = self.stage_dir(name)
+        if not out.is_dir() or (out / DONE).exists():
+            return False
+        shutil.rmtree(out)
+        return True
+
     def begin(self, name: str) -> Path:
         """Mark ``name`` (and everything built on it) incomplete before its outputs are replaced."""
         for n in [name, *self.downstream(name)]:
@@ -253,6 +335,31 @@ class RunDir:
             raise
 
 
+def remove_unused_run_dir(path: Path, records: Collection[str] = ()) -> bool:
+    """Remove the run directory ``path`` if it holds nothing but ``records`` (the launcher's files:
+    Hydra's ``.hydra`` and job log): what a run that failed before completing any stage leaves.
+
+    Only those entries are deleted and the directory is removed only once empty, so a directory with
+    anything else in it (a stage, a file of the user's) stays.  Returns whether it was removed.
+    """
+    try:
+        entries = list(path.iterdir())
+    except (FileNotFoundError, NotADirectoryError):
+        return False
+    if any(e.name not in records for e in entries):
+        return False
+    for entry in entries:
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+    try:
+        path.rmdir()
+    except OSError:  # something appeared meanwhile (another process): it is no longer unused
+        return False
+    return True
+
+
 def _link_or_copy(src: str, dst: str) -> None:
     try:
         os.link(src, dst)
@@ -266,11 +373,14 @@ register_resolvers()
 
 __all__ = [
     "DONE",
+    "FILES_KEY",
     "MissingInputError",
     "NON_RESULT_KEYS",
     "RunDir",
     "StageSpec",
+    "files_label",
     "register_resolvers",
+    "remove_unused_run_dir",
     "resolve_run_dir",
     "stage_keys",
     "variant_name",

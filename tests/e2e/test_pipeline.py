@@ -13,6 +13,8 @@ import pytest
 
 from pipeline.contracts import blends, models, rollouts, scores
 from pipeline.contracts import plan as plan_contract
+from pipeline.logs.reader import read_log
+from pipeline.logs.writer import write_log
 from pipeline.registry import NAMES as STAGE_NAMES
 from pipeline.runtime.rundir import MissingInputError
 from tests.conftest import InProcess, Pipeline
@@ -129,20 +131,27 @@ def test_rerunning_a_stage_invalidates_what_was_built_on_it(inprocess: InProcess
 
 
 def test_an_interrupted_stage_leaves_nothing_a_later_stage_takes_for_complete(
-    inprocess: InProcess, monkeypatch: pytest.MonkeyPatch
+    inprocess: InProcess, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
 ) -> None:
     run_dir = inprocess("default", "stage=[ingest,align,fit_dmp]")
     import pipeline.stages.grow_idmp as grow
 
+    written: list[bool] = []
+
     def crash(*args, **kwargs):
+        written.append((run_dir / "grow_idmp" / "rollouts.npz").exists())
         raise KeyboardInterrupt
 
     monkeypatch.setattr(grow, "errors_csv", crash)  # dies after the skills, before the marker
     with pytest.raises(KeyboardInterrupt):
         inprocess("default", "stage=grow_idmp")
-    assert (run_dir / "grow_idmp" / "rollouts.npz").exists() and not (
-        run_dir / "grow_idmp" / "done.json"
-    ).exists()
+    assert written == [True]  # it had written outputs ...
+    assert not (run_dir / "grow_idmp").exists()  # ... which went with the stage that never completed
+    said = (
+        f"removed the incomplete grow_idmp/ from {run_dir}; kept the complete stage(s) ingest, align, fit_dmp"
+    )
+    assert said in caplog.messages
+    assert all((run_dir / s / "done.json").exists() for s in ("ingest", "align", "fit_dmp"))
     assert not list(run_dir.rglob(".*.tmp-*"))
     with pytest.raises(MissingInputError):
         inprocess("default", "stage=score")
@@ -185,6 +194,54 @@ def test_bad_input_data_is_a_clean_error(pipeline: Pipeline) -> None:
     proc = pipeline("data.files=[no/such/log.mcap]", check=False)
     assert proc.returncode != 0
     assert "no/such/log.mcap: no such file" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    ("overrides", "refusal"),
+    [
+        (("experiment=own", "data.files=[/nonexistent.bag]"), "/nonexistent.bag: no such file"),
+        (
+            ("data.files=[{data}/lasa/Angle.mcap]", "data.topics.pose=/no/pose"),
+            "pose topic '/no/pose' not found",
+        ),
+        (("dmp.n_kernels=-3",), "dmp.n_kernels = -3: expected"),  # refused before any stage
+    ],
+)
+def test_a_run_failing_before_any_stage_is_complete_leaves_no_run(
+    pipeline: Pipeline, data_root: Path, overrides: tuple[str, ...], refusal: str
+) -> None:
+    """No run directory: no ``.hydra``, no empty stage folder, no empty recording; the error says so."""
+    proc = pipeline(*(o.format(data=data_root) for o in overrides), check=False)
+    assert proc.returncode == 2 and refusal in proc.stderr and "Traceback" not in proc.stderr
+    note = proc.stderr.strip().splitlines()[-1]
+    assert note.startswith("no stage of this run is complete: removed its run directory "), proc.stderr
+    assert not Path(note.rsplit(" ", 1)[-1]).exists()
+    left = [p.relative_to(pipeline.run_root).as_posix() for p in pipeline.run_root.rglob("*")]
+    assert all(p.count("/") == 0 for p in left), left  # at most the experiment's empty folder
+
+
+def test_a_failing_later_stage_keeps_the_complete_stages(
+    pipeline: Pipeline, data_root: Path, tmp_path: Path
+) -> None:
+    """A NaN position in demonstration 0: ingest completes, a later ``stage=align`` call is refused with
+    the sample and its time; align's folder goes, ingest and its recording stay."""
+    log = read_log(data_root / "lasa" / "Angle.mcap")
+    i = int(np.searchsorted(log.t, (log.button_t[0] + log.button_t[1]) / 2))
+    log.position[i, 1] = np.nan  # a device fault in the middle of the first demonstration
+    write_log(tmp_path / "fault.mcap", log)
+    files = f"data.files=[{tmp_path}/fault.mcap]"
+    pipeline(files, "stage=ingest")
+    (run_dir,) = pipeline.run_dirs()
+    assert "data.files=fault-" in run_dir.name  # the file's stem and a hash, not its path
+    ingest = (run_dir / "ingest" / "done.json").read_text()
+    proc = pipeline(files, "stage=[align,fit_dmp]", check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "fault: demonstration 0: 1 non-finite sample(s) (first at t = " in proc.stderr
+    assert "align.drop_nonfinite=true drops them" in proc.stderr and "position_scale" not in proc.stderr
+    assert f"removed the incomplete align/ from {run_dir}; kept the complete stage(s) ingest" in proc.stderr
+    assert (run_dir / "ingest" / "done.json").read_text() == ingest  # the earlier stage, untouched
+    assert not (run_dir / "align").exists() and not (run_dir / "fit_dmp").exists()
+    assert (run_dir / "recording.rrd").stat().st_size > 0 and (run_dir / ".hydra").is_dir()
 
 
 #: experiment -> (its logs' folder, the cases and methods it scores, extra overrides). Obstacle executes

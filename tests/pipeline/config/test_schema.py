@@ -3,6 +3,7 @@ run-directory names and stage keys behave, and params.yaml (DVC's composed copy)
 
 from __future__ import annotations
 
+import re
 import subprocess
 
 import pytest
@@ -98,6 +99,32 @@ def test_variant_names_are_stable_and_safe() -> None:
     long = rundir.variant_name("x=" + "a" * 300)
     assert len(long) <= 80 and long == rundir.variant_name("x=" + "a" * 300)
     assert long != rundir.variant_name("x=" + "a" * 299)
+
+
+def test_a_data_files_override_is_named_by_the_files_stems_and_a_short_hash() -> None:
+    bag = "data.files=[/long/path/to/geomagic1_2016-11-29-21-49-47.bag]"
+    name = rundir.variant_name(bag)
+    assert re.fullmatch(r"data\.files=geomagic1_2016-11-29-21-49-47-[0-9a-f]{6}", name), name
+    assert name == rundir.variant_name(bag)  # the same config, the same directory
+    # the same stem in another folder is another recording: another directory
+    other = rundir.variant_name("data.files=[/elsewhere/geomagic1_2016-11-29-21-49-47.bag]")
+    assert other != name and other.startswith("data.files=geomagic1_2016-11-29-21-49-47-")
+    # several files: their stems joined, then the hash; the other overrides as before
+    two = rundir.variant_name("data.files=[/d/day1/session.mcap,/d/day2/tuesday.db3],dmp.n_kernels=5")
+    assert re.fullmatch(r"data\.files=session\+tuesday-[0-9a-f]{6},dmp\.n_kernels=5", two), two
+    # many files: the stems are truncated, the hash tells the lists apart, the name stays short
+    many = [f"/data/letters/{c * 8}.mcap" for c in "abcdefghij"]
+    names = {rundir.variant_name(f"data.files=[{','.join(files)}]") for files in (many, many[:-1])}
+    assert len(names) == 2 and all(
+        len(n) <= 80 and n.startswith("data.files=aaaaaaaa+bbbbbbbb+") for n in names
+    )
+    # a glob or a folder is named by its folder
+    assert re.fullmatch(
+        r"data\.files=recordings-[0-9a-f]{6}", rundir.variant_name("data.files=recordings/*.mcap")
+    )
+    assert re.fullmatch(
+        r"data\.files=recordings-[0-9a-f]{6}", rundir.variant_name("data.files=[recordings/]")
+    )
 
 
 def test_stage_keys_follow_the_sections_a_stage_reads() -> None:

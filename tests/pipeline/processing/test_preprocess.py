@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from scipy.interpolate import CubicSpline
 
 from pipeline.datagen.make_data import lasa_log
+from pipeline.logs.haptic_log import HapticLog
 from pipeline.logs.reader import read_log
 from pipeline.logs.writer import write_log
 from pipeline.processing.preprocess import AlignedDemo, AlignParams, align, align_styles, rotation_between
@@ -110,7 +113,11 @@ def test_nonfinite_refused_or_dropped():
     x = _sine(t)
     x[[300, 301, 1500], 1] = [np.nan, np.inf, np.nan]
     with pytest.raises(
-        DataError, match=r"demonstration 0: 3 non-finite sample\(s\) \(first at t = 0.300000 s, sample 300\)"
+        DataError,
+        match=(
+            r"demonstration 0: 3 non-finite sample\(s\) \(first at t = 0.300000 s, sample 300: "
+            r"position \[0.0285317, nan, 0.00855951\]\).*align.drop_nonfinite=true drops them"
+        ),
     ):
         align(_demo(t, x), AlignParams())
     a = align(_demo(t, x), AlignParams(drop_nonfinite=True, idle_speed=1e-3))
@@ -150,6 +157,73 @@ def test_nan_in_a_log_is_refused_naming_the_file(tmp_path):
         DataError, match=r"fault.mcap: demonstration 0: 1 non-finite sample\(s\) \(first at t = 0.300000 s"
     ):
         align(d, AlignParams())
+
+
+def _reaches_log(n_reaches: int = 3) -> HapticLog:
+    """A log without a button: ``n_reaches`` 1 s minimum-jerk reaches of 6 cm, 1.5 s of rest between."""
+    t = np.arange(int((1.5 + 2.5 * n_reaches) * 1000)) * 1e-3
+    x = np.zeros((len(t), 3))
+    for k in range(n_reaches):
+        step = np.array([0.06, 0.03, 0.0]) * (-1) ** k
+        x += motion_profile(t, 1.5 + 2.5 * k, 2.5 + 2.5 * k, np.zeros(3), step)
+    x += np.random.default_rng(0).normal(0, 1e-5, x.shape)
+    log = synthetic_log(force=False, joints=False)
+    return dataclasses.replace(
+        log, t=t, position=x, button_t=np.zeros(0), button_pressed=np.zeros(0, bool), force=None, joints=None
+    )
+
+
+def test_a_nan_position_in_a_log_is_refused_with_its_sample_and_time(tmp_path):
+    """One NaN position in a recording cut by motion onset: every demonstration is still found (the NaN
+    does not end the motion), and align names the file, the demonstration, the sample and its time, and
+    ``align.drop_nonfinite=true`` -- not the millimetres hint of positions that are merely large."""
+    log = _reaches_log()
+    clean = segment(log, min_samples=100)
+    log.position[2000, 1] = np.nan  # t = 2.000 s, in the middle of the first reach (a device fault)
+    write_log(tmp_path / "fault.mcap", log)
+    demos = segment(read_log(tmp_path / "fault.mcap"), min_samples=100)
+    assert len(demos) == len(clean) == 3
+    assert_allclose([(d.t[0], d.t[-1]) for d in demos], [(d.t[0], d.t[-1]) for d in clean], atol=0.02)
+    first = demos[0]
+    i = int(np.flatnonzero(np.isnan(first.position[:, 1]))[0])
+    assert first.t[i] == pytest.approx(2.0, abs=1e-9)
+    with pytest.raises(DataError) as refused:
+        align(first, AlignParams())
+    message = str(refused.value)
+    assert message.startswith(f"{tmp_path / 'fault.mcap'}: demonstration 0: 1 non-finite sample(s) ")
+    assert f"(first at t = 2.000000 s, sample {i}: position [" in message and ", nan, " in message
+    assert "align.drop_nonfinite=true drops them" in message
+    assert "position_scale" not in message and "millimetres" not in message
+    kept = align(first, AlignParams(drop_nonfinite=True))
+    assert kept.report["n_nonfinite_dropped"] == 1 and np.all(np.isfinite(kept.x))
+    for d in demos[1:]:  # the reaches after the fault are whole
+        assert np.all(np.isfinite(align(d, AlignParams()).x))
+
+
+def test_an_inf_position_is_not_taken_for_millimetres(tmp_path):
+    """Read back, an inf position passes the units check (which judges the finite positions) and is
+    refused by align with its sample and time, like a NaN."""
+    log = _reaches_log()
+    log.position[2000, 0] = np.inf
+    write_log(tmp_path / "inf.mcap", log)
+    first = segment(read_log(tmp_path / "inf.mcap"), min_samples=100)[0]
+    with pytest.raises(
+        DataError, match=r"1 non-finite sample\(s\) \(first at t = 2\.000000 s, sample \d+: position \[inf, "
+    ):
+        align(first, AlignParams())
+
+
+def test_only_nonfinite_positions_say_so_when_no_motion_is_found():
+    log = _reaches_log(1)
+    log.position[:] = np.nan
+    with pytest.raises(
+        DataError,
+        match=(
+            r"no demonstration found by motion onset \(speed > 0.005 m/s\); 4000 of 4000 position samples "
+            r"are non-finite \(the first is sample 0 of the log, at t = 0.000000 s\)"
+        ),
+    ):
+        segment(log, min_samples=100)
 
 
 def test_no_motion():
