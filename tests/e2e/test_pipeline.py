@@ -232,7 +232,9 @@ def test_a_failing_later_stage_keeps_the_complete_stages(
     files = f"data.files=[{tmp_path}/fault.mcap]"
     pipeline(files, "stage=ingest")
     (run_dir,) = pipeline.run_dirs()
-    assert "data.files=fault-" in run_dir.name  # the file's stem and a hash, not its path
+    # the files' stems and a hash, never their paths (the stems may be cut off by the name's length: the
+    # small config's own data.files comes first or second, as the two paths sort)
+    assert "pytest" not in run_dir.name and "_tmp_" not in run_dir.name and "data.files=" in run_dir.name
     ingest = (run_dir / "ingest" / "done.json").read_text()
     proc = pipeline(files, "stage=[align,fit_dmp]", check=False)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
