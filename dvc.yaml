@@ -455,6 +455,7 @@ stages:
     - idmp/greville.py
     - idmp/incremental.py
     - idmp/integrate.py
+    - idmp/metrics.py
     - idmp/persistence.py
     - idmp/phase.py
     - idmp/primitive.py

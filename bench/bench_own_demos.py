@@ -48,13 +48,14 @@ import numpy as np
 import yaml
 
 from pipeline.datagen.touch_bag import long_session, pen_speed, write_driver_bag
+from pipeline.report.advice import BOUNDS
 
 REPO = Path(__file__).resolve().parents[1]
 
 #: (duration s, seed) of the demonstrations.
 DEMOS = {20.0: 0, 30.0: 1, 45.0: 2, 60.0: 3}
-#: The issue's bounds (mm, or a count).
-IDMP_RMS_MM, IDMP_MAX_MM, NN_RMSE_MM = 0.5, 2.0, 0.1
+#: The issue's bounds (mm): the skill report's, kept in one place.
+IDMP_RMS_MM, IDMP_MAX_MM, NN_RMSE_MM = BOUNDS.fit_rms_mm, BOUNDS.fit_max_mm, BOUNDS.tracking_rmse_mm
 COLUMNS = (
     ("dur s", 6, "{:.1f}"),
     ("path mm", 8, "{:.0f}"),

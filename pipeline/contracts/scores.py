@@ -5,7 +5,7 @@
     experiments' checks (style MSE ratios, interpolation steps, plan clearance) are rows too.
 ``metrics.json``
     flat numbers for DVC: ``<method>/<metric>`` (mean over cases) and ``<case>/<method>/<metric>``;
-    with simulated runs also :data:`VIOLATIONS`, the envelope violations of all runs together, and
+    with simulated runs also :data:`ENVELOPE`, the envelope violations of all runs together, and
     :data:`RUNS_OUTSIDE`, the runs with at least one (a count a sweep or a CI check can hold to 0).
 ``timings.json``
     wall times of fits, growth and simulated runs: kept out of the scores, so the same config gives
@@ -28,9 +28,9 @@ TIMINGS = "timings.json"
 COLUMNS = ("experiment", "case", "method", "metric", "value")
 #: The trajectory metrics the recordings draw as bar charts (a run's score tab, a sweep's compare.rrd).
 CHARTED = ("mse_mm2", "max_dev_mm", "dtw_mm")
-#: The run metric counting a run's envelope violations, and metrics.json's totals of it.
+#: The run metric counting a run's envelope violations (also metrics.json's key of their total), and
+#: metrics.json's count of the runs with at least one.
 ENVELOPE = "envelope_violations"
-VIOLATIONS = "envelope_violations"
 RUNS_OUTSIDE = "runs_outside_envelope"
 
 
@@ -76,9 +76,7 @@ def flat_metrics(rows: Sequence[Score]) -> dict[str, float]:
         by_key.setdefault(f"{r.method}/{r.metric}", []).append(r.value)
     means = {k: float(np.mean(v)) for k, v in by_key.items()}
     counts = [r.value for r in rows if r.metric == ENVELOPE]
-    totals = (
-        {VIOLATIONS: float(sum(counts)), RUNS_OUTSIDE: float(sum(c > 0 for c in counts))} if counts else {}
-    )
+    totals = {ENVELOPE: float(sum(counts)), RUNS_OUTSIDE: float(sum(c > 0 for c in counts))} if counts else {}
     return {**(totals if counts else {}), **dict(sorted(means.items())), **dict(sorted(out.items()))}
 
 

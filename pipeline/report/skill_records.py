@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from idmp import IDMP, StopCriterion
+from idmp import metrics as idmp_metrics
 from idmp.control.tracking_metrics import outside_envelope
 from pipeline.contracts import models, runs
 from pipeline.contracts.plan import Kind, Plan
@@ -158,7 +159,8 @@ def fit_of(r: Rollout, score: Mapping[str, float], model: str, n_kernels: int) -
     """The fit of rollout ``r``: RMS and max from its ``scores.csv`` rows (``score``), the worst point
     from its arrays."""
     worst_s, frac, worst_mm = worst_point(r.t, r.y, r.target)
-    rms = score.get("rmse_m", float(np.sqrt(np.mean(np.sum((r.y - r.target) ** 2, axis=1))))) * MM
+    # scores.csv has it; a rollout scored without it is measured as score measures it
+    rms = (score["rmse_m"] if "rmse_m" in score else float(idmp_metrics.rmse(r.y, r.target))) * MM
     max_mm = score.get("max_dev_mm", worst_mm)
     return Fit(
         model=model,
